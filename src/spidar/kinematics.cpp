@@ -1,0 +1,162 @@
+#include "spidar/kinematics.h"
+
+#include "spidar/small_linalg.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace haptic::spidar {
+
+cv::Matx33d rotation_from_vector(const cv::Vec3d &w) noexcept {
+  const double angle = cv::norm(w);
+  if (angle < 1e-12) {
+    // First order: I + [w]x, then re-orthonormalised by the callers that care.
+    return cv::Matx33d(1, -w[2], w[1], w[2], 1, -w[0], -w[1], w[0], 1);
+  }
+  const cv::Vec3d k = w / angle;
+  const cv::Matx33d kx(0, -k[2], k[1], k[2], 0, -k[0], -k[1], k[0], 0);
+  // Rodrigues: R = I + sin θ [k]x + (1 − cos θ) [k]x².
+  return cv::Matx33d::eye() + std::sin(angle) * kx + (1 - std::cos(angle)) * (kx * kx);
+}
+
+cv::Vec3d vector_from_rotation(const cv::Matx33d &r) noexcept {
+  const double c = std::clamp((r(0, 0) + r(1, 1) + r(2, 2) - 1) / 2, -1.0, 1.0);
+  const double angle = std::acos(c);
+  const cv::Vec3d v(r(2, 1) - r(1, 2), r(0, 2) - r(2, 0), r(1, 0) - r(0, 1));  // 2 sin θ · k
+  if (angle < 1e-6) return 0.5 * v;
+  if (M_PI - angle > 1e-6) return v * (angle / (2 * std::sin(angle)));
+  // Near π the skew part vanishes: take the axis from the symmetric part.
+  cv::Vec3d k(std::sqrt(std::max(0.0, (r(0, 0) + 1) / 2)),
+              std::sqrt(std::max(0.0, (r(1, 1) + 1) / 2)),
+              std::sqrt(std::max(0.0, (r(2, 2) + 1) / 2)));
+  if (k[0] >= k[1] && k[0] >= k[2]) {
+    k[1] = std::copysign(k[1], r(0, 1));
+    k[2] = std::copysign(k[2], r(0, 2));
+  } else if (k[1] >= k[2]) {
+    k[0] = std::copysign(k[0], r(0, 1));
+    k[2] = std::copysign(k[2], r(1, 2));
+  } else {
+    k[0] = std::copysign(k[0], r(0, 2));
+    k[1] = std::copysign(k[1], r(1, 2));
+  }
+  return k * (angle / cv::norm(k));
+}
+
+cv::Matx33d orthonormalized(const cv::Matx33d &r) noexcept {
+  cv::Vec3d c0(r(0, 0), r(1, 0), r(2, 0));
+  cv::Vec3d c1(r(0, 1), r(1, 1), r(2, 1));
+  c0 = cv::normalize(c0);
+  c1 = cv::normalize(c1 - c0.dot(c1) * c0);
+  const cv::Vec3d c2 = c0.cross(c1);
+  return cv::Matx33d(c0[0], c1[0], c2[0], c0[1], c1[1], c2[1], c0[2], c1[2], c2[2]);
+}
+
+Kinematics::Kinematics(FramePreset frame) : frame_(std::move(frame)) {
+  length_at_centre_m_ = string_lengths(Pose{});
+}
+
+void Kinematics::geometry(const Pose &pose, StringGeometry *g) const noexcept {
+  for (int i = 0; i < kStrings; ++i) {
+    const cv::Vec3d ra = pose.orientation * frame_.attach_m[i];
+    const cv::Vec3d d = frame_.motor_m[i] - (pose.position_m + ra);
+    const double len = cv::norm(d);
+    const cv::Vec3d u = len > 0 ? cv::Vec3d(d / len) : cv::Vec3d(0, 0, 0);
+    const cv::Vec3d m = ra.cross(u);
+    g->length_m[i] = len;
+    for (int k = 0; k < 3; ++k) {
+      g->a(i, k) = u[k];
+      g->a(i, 3 + k) = m[k];
+    }
+  }
+}
+
+StringLengths Kinematics::string_lengths(const Pose &pose) const noexcept {
+  StringGeometry g;
+  geometry(pose, &g);
+  return g.length_m;
+}
+
+void Kinematics::calibrate(const EncoderCounts &counts) noexcept {
+  counts_at_calibration_ = counts;
+  calibrated_ = true;
+}
+
+void Kinematics::lengths_from_counts(const EncoderCounts &counts,
+                                     StringLengths *lengths) const noexcept {
+  for (int i = 0; i < kStrings; ++i) {
+    const double pulses = static_cast<double>(counts[i]) - counts_at_calibration_[i];
+    (*lengths)[i] = length_at_centre_m_[i] + pulses * frame_.metres_per_pulse[i];
+  }
+}
+
+EncoderCounts Kinematics::counts_from_lengths(
+    const StringLengths &lengths, const EncoderCounts &counts_at_centre) const noexcept {
+  EncoderCounts c{};
+  for (int i = 0; i < kStrings; ++i) {
+    const double pulses = (lengths[i] - length_at_centre_m_[i]) / frame_.metres_per_pulse[i];
+    c[i] = counts_at_centre[i] + static_cast<int32_t>(std::lround(pulses));
+  }
+  return c;
+}
+
+PoseSolveResult Kinematics::solve_pose(const StringLengths &measured, Pose *pose,
+                                       int iterations) const noexcept {
+  PoseSolveResult result;
+  result.ok = true;
+  StringGeometry g;
+  for (int it = 0; it < iterations; ++it) {
+    geometry(*pose, &g);
+    cv::Vec<double, kStrings> r;
+    for (int i = 0; i < kStrings; ++i) r[i] = g.length_m[i] - measured[i];
+    // SPEC: (AᵀA + σI)·Δx = Aᵀ·residual, σ = 0.001.
+    cv::Matx<double, 6, 6> n = g.a.t() * g.a;
+    for (int k = 0; k < 6; ++k) n(k, k) += kDamping;
+    const cv::Vec<double, 6> rhs = g.a.t() * r;
+    cv::Vec<double, 6> dx;
+    if (!cholesky_solve<6>(n, rhs, &dx)) {
+      result.ok = false;
+      break;
+    }
+    pose->position_m += cv::Vec3d(dx[0], dx[1], dx[2]);
+    cv::Vec3d dtheta(dx[3], dx[4], dx[5]);
+    const double angle = cv::norm(dtheta);
+    // SPEC: rotation step clamped to π/2.
+    if (angle > kMaxRotationStepRad) dtheta *= kMaxRotationStepRad / angle;
+    pose->orientation = orthonormalized(rotation_from_vector(dtheta) * pose->orientation);
+  }
+  geometry(*pose, &g);
+  double sum = 0;
+  for (int i = 0; i < kStrings; ++i) {
+    const double e = g.length_m[i] - measured[i];
+    sum += e * e;
+  }
+  result.rms_residual_m = std::sqrt(sum / kStrings);
+  if (!std::isfinite(result.rms_residual_m)) result.ok = false;
+  return result;
+}
+
+void GripVelocity::update(const Pose &pose, int64_t stamp_ns) noexcept {
+  if (!primed_ || stamp_ns <= last_ns_) {
+    if (!primed_) {
+      linear_ = cv::Vec3d(0, 0, 0);
+      angular_ = cv::Vec3d(0, 0, 0);
+    }
+    last_ = pose;
+    last_ns_ = stamp_ns;
+    primed_ = true;
+    return;
+  }
+  const double dt = static_cast<double>(stamp_ns - last_ns_) * 1e-9;
+  const cv::Vec3d v = (pose.position_m - last_.position_m) / dt;
+  // World-frame angular velocity: R_now·R_lastᵀ = Rot(ω·dt).
+  const cv::Vec3d w = vector_from_rotation(pose.orientation * last_.orientation.t()) / dt;
+  // First-order low-pass, exact discretisation of the RC filter.
+  const double alpha = 1 - std::exp(-2 * M_PI * cutoff_hz_ * dt);
+  linear_ += alpha * (v - linear_);
+  angular_ += alpha * (w - angular_);
+  last_ = pose;
+  last_ns_ = stamp_ns;
+}
+
+}  // namespace haptic::spidar

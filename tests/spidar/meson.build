@@ -1,0 +1,11 @@
+# tests/spidar: SPIDAR-G library tests (no GStreamer).
+spidar_unit_tests = {
+  'protocol' : 'test_protocol.cpp',
+  'kinematics' : 'test_kinematics.cpp',
+  'tension' : 'test_tension_distribution.cpp',
+}
+foreach name, src : spidar_unit_tests
+  exe = executable('test-spidar-' + name, src,
+    dependencies : [haptic_spidar_dep, gtest_dep])
+  test('spidar-' + name, exe, env : test_env, timeout : 60, suite : 'spidar')
+endforeach
