@@ -30,6 +30,10 @@ cv::Rect2d CubeModel::bounding_box_px(double) const {
 cv::Vec2d CubeModel::velocity_at(cv::Point2d, int) const {
   return {};
 }
+CubeModelFile CubeModel::model_file() const {
+  return {};
+}
+void write_model_file(const std::string &, const CubeModelFile &) {}
 void CubeModel::render(double, const PeriodicTexture &, cv::Mat &) const {}
 
 }  // namespace haptic::synth

@@ -13,6 +13,19 @@
 
 namespace haptic::synth {
 
+// What posit-pose reads (issue 5): model points in the object frame (metres),
+// the same points in frame 0 (px), and the camera.
+struct CubeModelFile {
+  std::vector<cv::Point3d> model_points_m;
+  std::vector<cv::Point2d> image_points_px;
+  double focal_length_px = 0.0;
+  cv::Point2d principal_point_px;
+};
+
+// cv::FileStorage, format from the extension (.yml/.yaml, .json, .xml).
+// Throws std::runtime_error when the file cannot be written.
+void write_model_file(const std::string &path, const CubeModelFile &model);
+
 class CubeModel {
  public:
   explicit CubeModel(const SceneParams &p);  // throws std::invalid_argument
@@ -27,6 +40,8 @@ class CubeModel {
   cv::Point2d project_centre_px(double t_s) const;
   cv::Rect2d bounding_box_px(double t_s) const;
   cv::Vec2d velocity_at(cv::Point2d p_px, int index) const;
+
+  CubeModelFile model_file() const;
 
   void render(double t_s, const PeriodicTexture &background, cv::Mat &frame32) const;
 
