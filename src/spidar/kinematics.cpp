@@ -100,8 +100,8 @@ EncoderCounts Kinematics::counts_from_lengths(
   return c;
 }
 
-PoseSolveResult Kinematics::solve_pose(const StringLengths &measured, Pose *pose,
-                                       int iterations) const noexcept {
+PoseSolveResult Kinematics::solve_pose(const StringLengths &measured, Pose *pose, int iterations,
+                                       StringGeometry *at_solution) const noexcept {
   PoseSolveResult result;
   result.ok = true;
   StringGeometry g;
@@ -133,6 +133,7 @@ PoseSolveResult Kinematics::solve_pose(const StringLengths &measured, Pose *pose
   }
   result.rms_residual_m = std::sqrt(sum / kStrings);
   if (!std::isfinite(result.rms_residual_m)) result.ok = false;
+  if (at_solution) *at_solution = g;
   return result;
 }
 

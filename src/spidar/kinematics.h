@@ -78,8 +78,9 @@ class Kinematics {
   // brings the model onto the measurement), with the rotation step clamped
   // to π/2.
   // The orientation is kept orthonormal. No allocation.
-  PoseSolveResult solve_pose(const StringLengths &measured, Pose *pose,
-                             int iterations = 2) const noexcept;
+  // When `at_solution` is given it receives the geometry at the final pose.
+  PoseSolveResult solve_pose(const StringLengths &measured, Pose *pose, int iterations = 2,
+                             StringGeometry *at_solution = nullptr) const noexcept;
 
  private:
   FramePreset frame_;

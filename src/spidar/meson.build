@@ -5,6 +5,8 @@ haptic_spidar_sources = files(
   'protocol.cpp',
   'kinematics.cpp',
   'tension_distribution.cpp',
+  'sim_controller.cpp',
+  'servo.cpp',
 )
 
 haptic_spidar = static_library('hapticspidar',

@@ -3,9 +3,15 @@ spidar_unit_tests = {
   'protocol' : 'test_protocol.cpp',
   'kinematics' : 'test_kinematics.cpp',
   'tension' : 'test_tension_distribution.cpp',
+  'sim' : 'test_sim_controller.cpp',
 }
 foreach name, src : spidar_unit_tests
   exe = executable('test-spidar-' + name, src,
     dependencies : [haptic_spidar_dep, gtest_dep])
   test('spidar-' + name, exe, env : test_env, timeout : 60, suite : 'spidar')
 endforeach
+
+# Real-time tests of the servo against the simulated controller.
+test('spidar-servo',
+  executable('test-spidar-servo', 'test_servo.cpp', dependencies : [haptic_spidar_dep, gtest_dep]),
+  env : test_env, timeout : 120, suite : 'spidar', is_parallel : false)

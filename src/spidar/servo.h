@@ -1,0 +1,183 @@
+// The SPIDAR-G servo: a 1 kHz thread on absolute deadlines that, every tick,
+// shapes the latest force/torque target, distributes it over the eight
+// strings at the current grip pose, writes the DA packet, reads encoders and
+// updates the grip pose. The streaming thread hands targets in and reads the
+// grip out without ever blocking the loop (sequence-locked hand-off).
+#pragma once
+
+#include "spidar/frame_preset.h"
+#include "spidar/kinematics.h"
+#include "spidar/seqlock.h"
+#include "spidar/tension_distribution.h"
+#include "spidar/transport.h"
+
+#include <opencv2/core.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+namespace haptic::spidar {
+
+struct ServoConfig {
+  FramePreset frame = g6x3_frame();
+  double tension_min_n = 0.3;  // within the frame's limits (G6X3: 0.3-20 N)
+  double tension_max_n = 20.0;
+  double fmax_n = 10.0;        // force targets are scaled down to this norm
+  double taumax_nm = 0.3;      // torque targets are scaled down to this norm
+  double smoothing_ms = 33.0;  // target shaping: linear ramp to each new target over this time
+  double watchdog_ms = 250.0;  // no fresh target for this long: ramp to zero force
+  double rate_hz = 1000;
+  TensionWeights weights{};         // SPEC QP weights
+  int pose_iterations = 2;          // SPEC: 2 Gauss-Newton iterations a tick
+  int max_consecutive_errors = 50;  // failed exchanges in a row before giving up
+  double stop_ramp_ms = 30.0;       // stop(): tensions ramp to minimum over this time
+  bool try_realtime = true;         // ask for SCHED_FIFO
+  int realtime_priority = 70;
+  double velocity_cutoff_hz = 50.0;
+
+  // A config with the frame's tension limits.
+  static ServoConfig for_frame(const FramePreset &frame);
+};
+
+struct GripState {
+  cv::Vec3d position_m{0, 0, 0};  // grip centre, device frame
+  cv::Matx33d orientation = cv::Matx33d::eye();
+  cv::Vec3d velocity_m_s{0, 0, 0};
+  cv::Vec3d angular_velocity_rad_s{0, 0, 0};
+  int64_t stamp_ns = 0;  // CLOCK_MONOTONIC time of the encoder read
+  bool valid = false;    // false before start()
+};
+
+struct ServoStats {
+  bool running = false;
+  bool realtime = false;   // SCHED_FIFO granted
+  int realtime_errno = 0;  // why not, when not (EPERM: no CAP_SYS_NICE / rtprio limit)
+  uint64_t ticks = 0;
+  double rate_hz = 0;               // achieved, over the whole run
+  int64_t period_error_p50_ns = 0;  // |actual period − nominal|
+  int64_t period_error_p99_ns = 0;
+  int64_t period_error_max_ns = 0;
+  uint64_t overruns = 0;  // ticks whose work ran past the next deadline
+  uint64_t accepted_targets = 0;
+  uint64_t rejected_targets = 0;     // NaN/inf, never sent
+  uint64_t clamped_targets = 0;      // scaled down to fmax/taumax
+  uint64_t transport_errors = 0;     // failed exchanges (timeouts, ...)
+  double qp_force_residual_n = 0;    // last tick |F − Σ t u|
+  double qp_torque_residual_nm = 0;  // last tick |τ − Σ t m|
+  double qp_force_residual_max_n = 0;
+  int saturated_strings = 0;     // last tick, strings at tension_max
+  uint64_t saturated_ticks = 0;  // ticks with any string at tension_max
+  uint64_t qp_failures = 0;
+  int64_t latency_last_ns = 0;  // set_target() to the start of the exchange carrying it
+  int64_t latency_p50_ns = 0;
+  int64_t latency_max_ns = 0;
+  bool watchdog_active = false;
+  uint64_t watchdog_trips = 0;
+  double pose_residual_m = 0;         // RMS string length residual of the last pose solve
+  cv::Vec3d target_force_n{0, 0, 0};  // shaped target of the last tick
+  cv::Vec3d target_torque_nm{0, 0, 0};
+  cv::Vec3d applied_force_n{0, 0, 0};  // Σ t u at the estimated pose
+  cv::Vec3d applied_torque_nm{0, 0, 0};
+  Tensions tension_n{};
+};
+
+class Servo {
+ public:
+  Servo(std::unique_ptr<Transport> transport, const ServoConfig &cfg);
+  ~Servo();  // stops if running
+  Servo(const Servo &) = delete;
+  Servo &operator=(const Servo &) = delete;
+
+  // Checks the config, reads the encoders once and calibrates (the grip is
+  // assumed at the centre, SPEC), then spawns the servo thread. False with a
+  // sentence in *error when the config is invalid or the device does not answer.
+  bool start(std::string *error);
+  // Hands a new target to the loop; never blocks on it. NaN/inf targets are
+  // rejected and counted; larger than fmax/taumax are scaled down, direction
+  // kept. stamp_ns: the caller's time of the target (kept for the record).
+  void set_target(const cv::Vec3d &force_n, const cv::Vec3d &torque_nm, int64_t stamp_ns) noexcept;
+  // Zero force and torque (pause, flush, EOS); the loop ramps there.
+  void set_zero() noexcept;
+  // Latest grip pose and velocity; lock-free.
+  GripState grip() const noexcept;
+  ServoStats stats() const;
+  // Set when the transport failed (unplug, repeated timeouts): a sentence a
+  // user can act on. The thread then leaves minimum tension and exits.
+  std::optional<std::string> failure() const;
+  // Ramps to minimum tension, sends it, joins. Idempotent.
+  void stop();
+
+  bool running() const noexcept { return running_.load(std::memory_order_acquire); }
+  const ServoConfig &config() const noexcept { return cfg_; }
+  // For tests and logs: what the transport says it is.
+  std::string transport_description() const { return transport_->description(); }
+
+  static int64_t now_ns() noexcept;  // CLOCK_MONOTONIC
+
+ private:
+  struct Target {
+    double force_n[3];
+    double torque_nm[3];
+    int64_t stamp_ns;
+    int64_t handed_ns;  // CLOCK_MONOTONIC at set_target()
+    uint64_t seq;
+  };
+  struct GripPod {
+    double position_m[3];
+    double orientation[9];
+    double velocity_m_s[3];
+    double angular_velocity_rad_s[3];
+    int64_t stamp_ns;
+    bool valid;
+  };
+  struct StatsPod {
+    uint64_t ticks, overruns, transport_errors, saturated_ticks, qp_failures, watchdog_trips;
+    int64_t first_wake_ns, last_wake_ns, period_error_max_ns, latency_last_ns, latency_max_ns;
+    double qp_force_residual_n, qp_torque_residual_nm, qp_force_residual_max_n, pose_residual_m;
+    int saturated_strings;
+    bool watchdog_active;
+    double target_force_n[3], target_torque_nm[3], applied_force_n[3], applied_torque_nm[3];
+    double tension_n[kStrings];
+  };
+  struct Histograms;
+
+  void run() noexcept;
+  void publish_target(const Target &t) noexcept;
+  void fail(std::string message);
+  void encode_tensions(const Tensions &t) noexcept;
+
+  std::unique_ptr<Transport> transport_;
+  ServoConfig cfg_;
+  Kinematics kin_;
+  TensionDistribution qp_;
+  GripVelocity velocity_;
+  EncoderExtender encoders_;
+  Pose pose_;
+  Packet out_{};
+  Packet in_{};
+
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> realtime_{false};
+  std::atomic<int> realtime_errno_{0};
+
+  std::atomic_flag target_writer_ = ATOMIC_FLAG_INIT;
+  uint64_t target_seq_ = 0;  // guarded by target_writer_
+  uint64_t start_seq_ = 0;   // target sequence when start() spawned the thread
+  SeqLock<Target> target_;
+  SeqLock<GripPod> grip_;
+  SeqLock<StatsPod> stats_;
+  std::unique_ptr<Histograms> hist_;
+  std::atomic<uint64_t> accepted_{0}, rejected_{0}, clamped_{0};
+
+  mutable std::mutex failure_mutex_;
+  std::optional<std::string> failure_;
+};
+
+}  // namespace haptic::spidar
