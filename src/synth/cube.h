@@ -1,6 +1,15 @@
 // The 6DOF sample scene (issue 5, thesis Fig. 22): a textured cube moving and
 // turning in front of a pinhole camera, with its exact pose per frame and the
 // model file (3D points and where they are in frame 0) that posit-pose reads.
+//
+// Camera frame (OpenCV): x right, y down, z forward, metres; pixel (x, y) has
+// its centre at (x, y). Model frame: origin at the cube centre, axes along the
+// cube's edges; X_camera = R·X_model + T.
+//
+// Each face carries low-contrast noise and, over its central 80 %, a 4×4
+// high-contrast checkerboard whose 9 inner X-corners (face coordinates 0.3,
+// 0.5, 0.7) are the model points: strong Shi-Tomasi corners at exactly known
+// 3D positions, unlike the cube's own corners, which sit on the silhouette.
 #pragma once
 
 #include <string>
@@ -20,9 +29,13 @@ struct CubeModelFile {
   std::vector<cv::Point2d> image_points_px;
   double focal_length_px = 0.0;
   cv::Point2d principal_point_px;
+  cv::Size image_size_px;
+  double edge_m = 0.0;
 };
 
-// cv::FileStorage, format from the extension (.yml/.yaml, .json, .xml).
+// cv::FileStorage, format from the extension (.yml/.yaml, .json, .xml):
+// model_points (N×3, m), image_points (N×2, px), focal_length (px),
+// principal_point ([cx, cy], px), image_size ([w, h]), edge_m.
 // Throws std::runtime_error when the file cannot be written.
 void write_model_file(const std::string &path, const CubeModelFile &model);
 
@@ -41,14 +54,29 @@ class CubeModel {
   cv::Rect2d bounding_box_px(double t_s) const;
   cv::Vec2d velocity_at(cv::Point2d p_px, int index) const;
 
-  CubeModelFile model_file() const;
+  // All 54 checker corners (9 per face) in the model frame, and those of them
+  // on faces turned towards the camera and inside the image at time t.
+  std::vector<cv::Point3d> checker_corners_m() const;
+  std::vector<cv::Point3d> visible_checker_corners_m(double t_s, double margin_px = 8.0) const;
+  // Points visible in frame `index` with their projections there.
+  CubeModelFile model_file(int index = 0) const;
 
   void render(double t_s, const PeriodicTexture &background, cv::Mat &frame32) const;
 
  private:
+  struct Ray;
+  // Face hit by the ray through pixel position (x, y): 0..5, or -1 for none;
+  // *value is the face texture there.
+  int trace(const Ray &ray, double x_px, double y_px, float *value) const;
+  Ray ray_at(double t_s) const;
+  double face_cos(int face, const cv::Matx33d &r, const cv::Vec3d &t, const cv::Vec3d &p) const;
+
   SceneParams p_;
   double f_px_ = 0.0;
   cv::Point2d c_px_;
+  double half_m_ = 0.0;
+  PeriodicTexture faces_;  // 3×2 atlas, one face per cell
+  int face_texels_ = 0;
 };
 
 }  // namespace haptic::synth

@@ -92,7 +92,11 @@ SceneRenderer::SceneRenderer(const SceneParams &p) : p_(p) {
     }
   }
   if (p.textureless) return;  // flat grey needs no texture
-  plane_ = PeriodicTexture(plane_period(p.width_px, p.height_px), p.seed);
+  // Behind the cube the background is darker and flatter, so the cube stands out.
+  if (p.kind == SceneKind::Cube)
+    plane_ = PeriodicTexture(plane_period(p.width_px, p.height_px), p.seed, 90.0, 25.0);
+  else
+    plane_ = PeriodicTexture(plane_period(p.width_px, p.height_px), p.seed);
   if (p.kind == SceneKind::Objects && !p.objects.empty()) {
     // Objects get their own texture, brighter and with more contrast than the
     // background, so their outline is an edge too.

@@ -123,4 +123,15 @@ PeriodicTexture::PeriodicTexture(cv::Size period_px, uint32_t seed, double mean,
   cv::copyMakeBorder(f32, tex_, 1, 2, 1, 2, cv::BORDER_WRAP);
 }
 
+PeriodicTexture PeriodicTexture::from_image(const cv::Mat &image32f) {
+  if (image32f.type() != CV_32FC1 || image32f.cols < 16 || image32f.rows < 16)
+    throw std::invalid_argument("PeriodicTexture::from_image: needs CV_32FC1, at least 16x16");
+  PeriodicTexture t;
+  t.period_px_ = image32f.size();
+  cv::Mat f32 = image32f.clone();
+  band_limit(f32, 0.8);
+  cv::copyMakeBorder(f32, t.tex_, 1, 2, 1, 2, cv::BORDER_WRAP);
+  return t;
+}
+
 }  // namespace haptic::synth

@@ -25,6 +25,10 @@ class PeriodicTexture {
   PeriodicTexture(cv::Size period_px, uint32_t seed, double mean = 128.0,
                   double contrast_sd = 55.0);
 
+  // Wraps an existing image (CV_32FC1, any content) as one period, band-limited
+  // like the generated ones; for atlases such as the cube's faces.
+  static PeriodicTexture from_image(const cv::Mat &image32f);
+
   cv::Size period_px() const { return period_px_; }
   bool empty() const { return tex_.empty(); }
   // CV_32FC1, (h+3)×(w+3): the period with one texel of wrap before and two after.
