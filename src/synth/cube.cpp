@@ -201,7 +201,8 @@ std::vector<cv::Point3d> CubeModel::checker_corners_m() const {
   return out;
 }
 
-std::vector<cv::Point3d> CubeModel::visible_checker_corners_m(double t, double margin) const {
+std::vector<cv::Point3d> CubeModel::visible_checker_corners_m(double t, double margin,
+                                                              double min_cos) const {
   cv::Matx33d r;
   cv::Vec3d tr;
   pose_at(t, r, tr);
@@ -209,8 +210,8 @@ std::vector<cv::Point3d> CubeModel::visible_checker_corners_m(double t, double m
   const std::vector<cv::Point3d> all = checker_corners_m();
   for (size_t k = 0; k < all.size(); ++k) {
     const cv::Vec3d v(all[k]);
-    // Faces seen at a grazing angle give poor corners; cos 0.4 is about 66°.
-    if (face_cos(int(k / 9), r, tr, v) < 0.4) continue;
+    // Faces seen at a grazing angle give poor corners (cos 0.4 is about 66°).
+    if (face_cos(int(k / 9), r, tr, v) < min_cos) continue;
     const cv::Point2d q = project_px(v, t);
     if (q.x < margin || q.y < margin || q.x > p_.width_px - 1 - margin ||
         q.y > p_.height_px - 1 - margin)

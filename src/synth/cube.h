@@ -57,7 +57,9 @@ class CubeModel {
   // All 54 checker corners (9 per face) in the model frame, and those of them
   // on faces turned towards the camera and inside the image at time t.
   std::vector<cv::Point3d> checker_corners_m() const;
-  std::vector<cv::Point3d> visible_checker_corners_m(double t_s, double margin_px = 8.0) const;
+  // min_cos: cosine of the angle between face normal and line of sight.
+  std::vector<cv::Point3d> visible_checker_corners_m(double t_s, double margin_px = 8.0,
+                                                     double min_cos = 0.4) const;
   // Points visible in frame `index` with their projections there.
   CubeModelFile model_file(int index = 0) const;
 

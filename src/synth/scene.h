@@ -47,9 +47,11 @@ struct CubeParams {
   double focal_length_px = 0.0;            // 0: 0.9 × image width
   cv::Point2d principal_point_px{-1, -1};  // negative: image centre ((w-1)/2, (h-1)/2)
   cv::Vec3d position_m{0.0, 0.0, 0.45};
-  cv::Vec3d initial_rotation_rad{0.45, -0.6, 0.1};
+  // Default: seen along its diagonal (three faces, 27 model points), turning
+  // slowly enough that all 27 stay in view for 60 frames and two faces for 90.
+  cv::Vec3d initial_rotation_rad{-1.546, 1.546, 0.0};
   cv::Vec3d linear_velocity_m_s{0.03, -0.015, 0.02};
-  cv::Vec3d angular_velocity_rad_s{0.15, 0.35, 0.1};
+  cv::Vec3d angular_velocity_rad_s{0.1, 0.2, 0.1};
 };
 
 struct SceneParams {
