@@ -1,0 +1,17 @@
+#pragma once
+
+#include <gst/video/gstvideofilter.h>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_FEATURE_TRACK (gst_feature_track_get_type())
+G_DECLARE_FINAL_TYPE(GstFeatureTrack, gst_feature_track, GST, FEATURE_TRACK, GstVideoFilter)
+
+typedef enum {
+  GST_FEATURE_TRACK_ROI_FULL = 0,  /* the whole frame (2DOF passive) */
+  GST_FEATURE_TRACK_ROI_FIXED = 1, /* the square of roi-x, roi-y, roi-size */
+} GstFeatureTrackRoiMode;
+
+GST_ELEMENT_REGISTER_DECLARE(featuretrack);
+
+G_END_DECLS

@@ -1,0 +1,200 @@
+/**
+ * SECTION:element-flowvelocity
+ * @title: flowvelocity
+ *
+ * Turns the #GstHapticTracksMeta of featuretrack into image motion: the
+ * velocity of each feature, eq. (1)/(9), v_i = (p_i(t+Δt) − p_i(t)) / Δt with
+ * Δt from the buffer time stamps, and the frame (2) or region (10) velocity as
+ * the mean over the features that moved at least min-displacement px. The
+ * result is a #GstHapticMotionMeta in px/s (image frame: x right, y down)
+ * with x and y valid. estimator=median takes the per-component median
+ * instead of the thesis's mean, for scenes with outliers. The video is not
+ * touched, not even mapped.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity estimator=median !
+ * fakesink
+ * ]|
+ */
+#include "gstflowvelocity.h"
+
+#include <gst/haptic/hapticmeta.h>
+
+#include "flow_velocity.h"
+
+GST_DEBUG_CATEGORY_STATIC(gst_flow_velocity_debug);
+#define GST_CAT_DEFAULT gst_flow_velocity_debug
+
+enum { PROP_0, PROP_MIN_DISPLACEMENT, PROP_ESTIMATOR };
+
+#define DEFAULT_MIN_DISPLACEMENT 0.25
+#define DEFAULT_ESTIMATOR GST_FLOW_VELOCITY_MEAN
+
+struct FlowVelocityState {
+  haptic::FlowVelocity estimator;
+  std::vector<haptic::MotionSample> samples;  // kept between frames
+  bool warned_no_tracks = false;
+};
+
+struct _GstFlowVelocity {
+  GstBaseTransform parent;
+  gdouble min_displacement; /* px, under the object lock */
+  GstFlowVelocityEstimator estimator;
+  FlowVelocityState *state;
+};
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+
+G_DEFINE_TYPE(GstFlowVelocity, gst_flow_velocity, GST_TYPE_BASE_TRANSFORM)
+GST_ELEMENT_REGISTER_DEFINE(flowvelocity, "flowvelocity", GST_RANK_NONE, GST_TYPE_FLOW_VELOCITY)
+
+static GType gst_flow_velocity_estimator_get_type(void) {
+  static gsize id = 0;
+  static const GEnumValue values[] = {
+      {GST_FLOW_VELOCITY_MEAN, "Mean of the moving features, eq. (2)/(10)", "mean"},
+      {GST_FLOW_VELOCITY_MEDIAN, "Per-component median of the moving features", "median"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&id))
+    g_once_init_leave(&id, g_enum_register_static("GstFlowVelocityEstimator", values));
+  return id;
+}
+
+static void gst_flow_velocity_set_property(GObject *object, guint prop_id, const GValue *value,
+                                           GParamSpec *pspec) {
+  GstFlowVelocity *self = GST_FLOW_VELOCITY(object);
+  GST_OBJECT_LOCK(self);
+  switch (prop_id) {
+    case PROP_MIN_DISPLACEMENT:
+      self->min_displacement = g_value_get_double(value);
+      break;
+    case PROP_ESTIMATOR:
+      self->estimator = static_cast<GstFlowVelocityEstimator>(g_value_get_enum(value));
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static void gst_flow_velocity_get_property(GObject *object, guint prop_id, GValue *value,
+                                           GParamSpec *pspec) {
+  GstFlowVelocity *self = GST_FLOW_VELOCITY(object);
+  GST_OBJECT_LOCK(self);
+  switch (prop_id) {
+    case PROP_MIN_DISPLACEMENT:
+      g_value_set_double(value, self->min_displacement);
+      break;
+    case PROP_ESTIMATOR:
+      g_value_set_enum(value, self->estimator);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static GstFlowReturn gst_flow_velocity_transform_ip(GstBaseTransform *trans, GstBuffer *buf) {
+  GstFlowVelocity *self = GST_FLOW_VELOCITY(trans);
+  FlowVelocityState *st = self->state;
+  GST_OBJECT_LOCK(self);
+  const double min_displacement_px = self->min_displacement;
+  const auto estimator = self->estimator == GST_FLOW_VELOCITY_MEDIAN
+                             ? haptic::VelocityEstimator::Median
+                             : haptic::VelocityEstimator::Mean;
+  GST_OBJECT_UNLOCK(self);
+
+  const GstHapticTracksMeta *tracks = gst_buffer_get_haptic_tracks_meta(buf);
+  if (!tracks) {
+    if (!st->warned_no_tracks) {
+      st->warned_no_tracks = true;
+      GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                          ("No feature tracks on the video: put featuretrack before flowvelocity."),
+                          ("buffer without GstHapticTracksMeta"));
+    }
+    return GST_FLOW_OK;
+  }
+  st->samples.clear();
+  for (guint i = 0; i < tracks->n_tracks; ++i) {
+    const GstHapticTrack &t = tracks->tracks[i];
+    if (t.status == GST_HAPTIC_TRACK_TRACKED)
+      st->samples.push_back({cv::Point2f(t.prev_x, t.prev_y), cv::Point2f(t.x, t.y)});
+  }
+  const int64_t dt_ns = GST_CLOCK_TIME_IS_VALID(tracks->dt) ? static_cast<int64_t>(tracks->dt) : 0;
+  const haptic::FlowVelocityResult r =
+      st->estimator.estimate(st->samples, dt_ns, min_displacement_px, estimator);
+
+  GstHapticMotionMeta *m = gst_buffer_add_haptic_motion_meta(buf);
+  m->linear[0] = r.velocity_px_s[0];
+  m->linear[1] = r.velocity_px_s[1];
+  m->valid = r.valid ? (GST_HAPTIC_DOF_X | GST_HAPTIC_DOF_Y) : GST_HAPTIC_DOF_NONE;
+  m->units = GST_HAPTIC_UNITS_PIXELS;
+  m->n_samples = static_cast<guint>(r.n_moved);
+  m->roi = tracks->roi;
+  m->dt = tracks->dt;
+  GST_LOG_OBJECT(self, "V = (%.2f, %.2f) px/s from %d of %d features", r.velocity_px_s[0],
+                 r.velocity_px_s[1], r.n_moved, r.n_samples);
+  return GST_FLOW_OK;
+}
+
+static gboolean gst_flow_velocity_start(GstBaseTransform *trans) {
+  GST_FLOW_VELOCITY(trans)->state->warned_no_tracks = false;
+  return TRUE;
+}
+
+static void gst_flow_velocity_finalize(GObject *object) {
+  GstFlowVelocity *self = GST_FLOW_VELOCITY(object);
+  delete self->state;
+  self->state = nullptr;
+  G_OBJECT_CLASS(gst_flow_velocity_parent_class)->finalize(object);
+}
+
+static void gst_flow_velocity_class_init(GstFlowVelocityClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS(klass);
+
+  gobject_class->set_property = gst_flow_velocity_set_property;
+  gobject_class->get_property = gst_flow_velocity_get_property;
+  gobject_class->finalize = gst_flow_velocity_finalize;
+
+  const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                              GST_PARAM_MUTABLE_PLAYING);
+  g_object_class_install_property(
+      gobject_class, PROP_MIN_DISPLACEMENT,
+      g_param_spec_double("min-displacement", "Min displacement",
+                          "A feature counts as moving when it moved at least this far between "
+                          "two frames (px)",
+                          0.0, 1000.0, DEFAULT_MIN_DISPLACEMENT, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_ESTIMATOR,
+      g_param_spec_enum("estimator", "Estimator", "How feature velocities are combined",
+                        gst_flow_velocity_estimator_get_type(), DEFAULT_ESTIMATOR, flags));
+
+  gst_element_class_set_static_metadata(
+      element_class, "Flow velocity", "Filter/Analyzer/Video",
+      "Frame or region velocity (px/s) from feature tracks; attaches GstHapticMotionMeta",
+      "gst-haptic developers");
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+
+  trans_class->transform_ip = gst_flow_velocity_transform_ip;
+  trans_class->transform_ip_on_passthrough = FALSE;
+  trans_class->start = gst_flow_velocity_start;
+
+  GST_DEBUG_CATEGORY_INIT(gst_flow_velocity_debug, "flowvelocity", 0, "Flow velocity");
+  gst_type_mark_as_plugin_api(gst_flow_velocity_estimator_get_type(),
+                              static_cast<GstPluginAPIFlags>(0));
+}
+
+static void gst_flow_velocity_init(GstFlowVelocity *self) {
+  self->min_displacement = DEFAULT_MIN_DISPLACEMENT;
+  self->estimator = DEFAULT_ESTIMATOR;
+  self->state = new FlowVelocityState();
+  gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
+}

@@ -1,0 +1,252 @@
+/**
+ * SECTION:element-gaincontrol
+ * @title: gaincontrol
+ *
+ * Renders the #GstHapticMotionMeta of flowvelocity (or posit-pose) as force
+ * and torque, a #GstHapticForceMeta in the device frame (x right, y up, z
+ * toward the user; image y becomes device −y, camera z becomes device −z).
+ *
+ * - method=linear: eq. (3)–(5) and (36)–(41), F = (Fmax / Vmax(T))·V with
+ *   Vmax(T) the largest |V| seen since start, flush or seek; torque likewise
+ *   with its own running maximum of |ω| and tau-max.
+ * - method=arctan (default): eq. (7)/(12) and (44)/(45),
+ *   F = (2·Fmax/π)·atan(α·V), τ = (2·τmax/π)·atan(β·ω). The thesis states it
+ *   for a scalar; it is applied here to the magnitude of the vector with its
+ *   direction kept, so |F| < fmax always. per-axis=true applies it to each
+ *   component instead (then clamped to fmax by scaling, direction kept).
+ *
+ * Changing method (or any property) while playing takes effect on the next
+ * buffer: that is how a user swaps controllers. Only what the motion carries
+ * is rendered: image motion gives force in x and y and no torque.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity ! gaincontrol
+ * method=linear fmax=1.5 ! spidarsink device=sim
+ * ]|
+ */
+#include "gstgaincontrol.h"
+
+#include <gst/haptic/hapticmeta.h>
+
+#include <cmath>
+
+#include "gain_law.h"
+
+GST_DEBUG_CATEGORY_STATIC(gst_gain_control_debug);
+#define GST_CAT_DEFAULT gst_gain_control_debug
+
+enum { PROP_0, PROP_METHOD, PROP_PER_AXIS, PROP_FMAX, PROP_ALPHA, PROP_TAU_MAX, PROP_BETA };
+
+#define DEFAULT_METHOD GST_HAPTIC_LAW_ARCTAN
+#define DEFAULT_PER_AXIS FALSE
+#define DEFAULT_FMAX 2.0     /* N */
+#define DEFAULT_ALPHA 0.01   /* s/px, thesis 3.1.4 */
+#define DEFAULT_TAU_MAX 0.05 /* N·m */
+#define DEFAULT_BETA 0.01    /* s/rad, thesis 3.3.3 */
+
+struct _GstGainControl {
+  GstBaseTransform parent;
+  haptic::GainSettings settings;      /* under the object lock */
+  haptic::GainController *controller; /* streaming thread */
+  gboolean warned_no_motion;
+};
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+
+G_DEFINE_TYPE(GstGainControl, gst_gain_control, GST_TYPE_BASE_TRANSFORM)
+GST_ELEMENT_REGISTER_DEFINE(gaincontrol, "gaincontrol", GST_RANK_NONE, GST_TYPE_GAIN_CONTROL)
+
+static void gst_gain_control_set_property(GObject *object, guint prop_id, const GValue *value,
+                                          GParamSpec *pspec) {
+  GstGainControl *self = GST_GAIN_CONTROL(object);
+  GST_OBJECT_LOCK(self);
+  haptic::GainSettings &s = self->settings;
+  switch (prop_id) {
+    case PROP_METHOD:
+      s.law = g_value_get_enum(value) == GST_HAPTIC_LAW_LINEAR ? haptic::GainLaw::Linear
+                                                               : haptic::GainLaw::Arctan;
+      break;
+    case PROP_PER_AXIS:
+      s.per_axis = g_value_get_boolean(value);
+      break;
+    case PROP_FMAX:
+      s.fmax_n = g_value_get_double(value);
+      break;
+    case PROP_ALPHA:
+      s.alpha = g_value_get_double(value);
+      break;
+    case PROP_TAU_MAX:
+      s.tau_max_nm = g_value_get_double(value);
+      break;
+    case PROP_BETA:
+      s.beta = g_value_get_double(value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static void gst_gain_control_get_property(GObject *object, guint prop_id, GValue *value,
+                                          GParamSpec *pspec) {
+  GstGainControl *self = GST_GAIN_CONTROL(object);
+  GST_OBJECT_LOCK(self);
+  const haptic::GainSettings &s = self->settings;
+  switch (prop_id) {
+    case PROP_METHOD:
+      g_value_set_enum(
+          value, s.law == haptic::GainLaw::Linear ? GST_HAPTIC_LAW_LINEAR : GST_HAPTIC_LAW_ARCTAN);
+      break;
+    case PROP_PER_AXIS:
+      g_value_set_boolean(value, s.per_axis);
+      break;
+    case PROP_FMAX:
+      g_value_set_double(value, s.fmax_n);
+      break;
+    case PROP_ALPHA:
+      g_value_set_double(value, s.alpha);
+      break;
+    case PROP_TAU_MAX:
+      g_value_set_double(value, s.tau_max_nm);
+      break;
+    case PROP_BETA:
+      g_value_set_double(value, s.beta);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static GstFlowReturn gst_gain_control_transform_ip(GstBaseTransform *trans, GstBuffer *buf) {
+  GstGainControl *self = GST_GAIN_CONTROL(trans);
+  GST_OBJECT_LOCK(self);
+  const haptic::GainSettings settings = self->settings;
+  GST_OBJECT_UNLOCK(self);
+
+  const GstHapticMotionMeta *motion = gst_buffer_get_haptic_motion_meta(buf);
+  if (!motion) {
+    if (!self->warned_no_motion) {
+      self->warned_no_motion = TRUE;
+      GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                          ("No motion on the video: put flowvelocity or posit-pose before "
+                           "gaincontrol."),
+                          ("buffer without GstHapticMotionMeta"));
+    }
+    return GST_FLOW_OK;
+  }
+
+  // Only the components the motion carries; the rest stay zero.
+  cv::Vec3d v(0, 0, 0), w(0, 0, 0);
+  for (int i = 0; i < 3; ++i) {
+    if (motion->valid & (GST_HAPTIC_DOF_X << i)) v[i] = motion->linear[i];
+    if (motion->valid & (GST_HAPTIC_DOF_RX << i)) w[i] = motion->angular[i];
+  }
+  GstHapticForceMeta *f = gst_buffer_add_haptic_force_meta(buf);
+  f->law = settings.law == haptic::GainLaw::Linear ? GST_HAPTIC_LAW_LINEAR : GST_HAPTIC_LAW_ARCTAN;
+  const cv::Vec3d force = self->controller->force(haptic::camera_to_device(v), settings);
+  f->valid = motion->valid & GST_HAPTIC_DOF_LINEAR;
+  for (int i = 0; i < 3; ++i) f->force[i] = force[i];
+  if (motion->valid & GST_HAPTIC_DOF_ANGULAR) {
+    const cv::Vec3d torque = self->controller->torque(haptic::camera_to_device(w), settings);
+    f->valid |= motion->valid & GST_HAPTIC_DOF_ANGULAR;
+    for (int i = 0; i < 3; ++i) f->torque[i] = torque[i];
+  }
+  GST_LOG_OBJECT(self, "F = (%.3f, %.3f, %.3f) N, Vmax(T) %.1f", force[0], force[1], force[2],
+                 self->controller->vmax());
+  return GST_FLOW_OK;
+}
+
+static gboolean gst_gain_control_sink_event(GstBaseTransform *trans, GstEvent *event) {
+  GstGainControl *self = GST_GAIN_CONTROL(trans);
+  if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP) {
+    GST_DEBUG_OBJECT(self, "flush: running maxima start anew");
+    self->controller->reset();
+  }
+  return GST_BASE_TRANSFORM_CLASS(gst_gain_control_parent_class)->sink_event(trans, event);
+}
+
+static gboolean gst_gain_control_start(GstBaseTransform *trans) {
+  GstGainControl *self = GST_GAIN_CONTROL(trans);
+  self->controller->reset();
+  self->warned_no_motion = FALSE;
+  return TRUE;
+}
+
+static void gst_gain_control_finalize(GObject *object) {
+  GstGainControl *self = GST_GAIN_CONTROL(object);
+  delete self->controller;
+  self->controller = nullptr;
+  G_OBJECT_CLASS(gst_gain_control_parent_class)->finalize(object);
+}
+
+static void gst_gain_control_class_init(GstGainControlClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS(klass);
+
+  gobject_class->set_property = gst_gain_control_set_property;
+  gobject_class->get_property = gst_gain_control_get_property;
+  gobject_class->finalize = gst_gain_control_finalize;
+
+  const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                              GST_PARAM_MUTABLE_PLAYING);
+  g_object_class_install_property(
+      gobject_class, PROP_METHOD,
+      g_param_spec_enum("method", "Method", "Gain law from motion to force", GST_TYPE_HAPTIC_LAW,
+                        DEFAULT_METHOD, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_PER_AXIS,
+      g_param_spec_boolean("per-axis", "Per axis",
+                           "Arctan law on each component instead of on the magnitude "
+                           "(direction then not kept exactly)",
+                           DEFAULT_PER_AXIS, flags));
+  g_object_class_install_property(gobject_class, PROP_FMAX,
+                                  g_param_spec_double("fmax", "Fmax", "Largest force rendered (N)",
+                                                      0.0, 100.0, DEFAULT_FMAX, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_ALPHA,
+      g_param_spec_double("alpha", "Alpha",
+                          "Arctan law slope α (s/px for image motion, s/m for pose)", 0.0, 1e6,
+                          DEFAULT_ALPHA, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_TAU_MAX,
+      g_param_spec_double("tau-max", "Tau max", "Largest torque rendered (N·m)", 0.0, 10.0,
+                          DEFAULT_TAU_MAX, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_BETA,
+      g_param_spec_double("beta", "Beta", "Arctan law slope β for torque (s/rad)", 0.0, 1e6,
+                          DEFAULT_BETA, flags));
+
+  gst_element_class_set_static_metadata(
+      element_class, "Haptic gain control", "Filter/Analyzer/Video",
+      "Motion to force and torque by the linear or arctan gain law; attaches GstHapticForceMeta",
+      "gst-haptic developers");
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+
+  trans_class->transform_ip = gst_gain_control_transform_ip;
+  trans_class->transform_ip_on_passthrough = FALSE;
+  trans_class->sink_event = gst_gain_control_sink_event;
+  trans_class->start = gst_gain_control_start;
+
+  GST_DEBUG_CATEGORY_INIT(gst_gain_control_debug, "gaincontrol", 0, "Haptic gain control");
+}
+
+static void gst_gain_control_init(GstGainControl *self) {
+  self->settings.law = haptic::GainLaw::Arctan;
+  self->settings.per_axis = DEFAULT_PER_AXIS;
+  self->settings.fmax_n = DEFAULT_FMAX;
+  self->settings.alpha = DEFAULT_ALPHA;
+  self->settings.tau_max_nm = DEFAULT_TAU_MAX;
+  self->settings.beta = DEFAULT_BETA;
+  self->controller = new haptic::GainController();
+  self->warned_no_motion = FALSE;
+  gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
+}

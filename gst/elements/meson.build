@@ -1,0 +1,11 @@
+# libgsthaptic.so: the elements, thin wrappers over src/.
+gsthaptic = shared_module('gsthaptic',
+  'plugin.cpp',
+  'gstfeaturetrack.cpp',
+  'gstflowvelocity.cpp',
+  'gstgaincontrol.cpp',
+  'gstspidarsink.cpp',
+  dependencies : [gst_dep, gstbase_dep, gstvideo_dep, hapticmeta_dep, haptic_core_dep,
+                  haptic_spidar_dep],
+  install : true,
+  install_dir : plugins_install_dir)

@@ -1,0 +1,22 @@
+/* gst-haptic: feel the motion in a video on a force-feedback device. */
+#include <gst/gst.h>
+
+#include "gstfeaturetrack.h"
+#include "gstflowvelocity.h"
+#include "gstgaincontrol.h"
+#include "gstspidarsink.h"
+
+static gboolean plugin_init(GstPlugin *plugin) {
+  gboolean ok = FALSE;
+  ok |= GST_ELEMENT_REGISTER(featuretrack, plugin);
+  ok |= GST_ELEMENT_REGISTER(flowvelocity, plugin);
+  ok |= GST_ELEMENT_REGISTER(gaincontrol, plugin);
+  ok |= GST_ELEMENT_REGISTER(spidarsink, plugin);
+  return ok;
+}
+
+#define PACKAGE "gst-haptic"
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, haptic,
+                  "Haptic rendering of the motion in video (featuretrack, flowvelocity, "
+                  "gaincontrol, spidarsink)",
+                  plugin_init, "0.1.0", "LGPL", "gst-haptic", "https://github.com/gst-haptic")

@@ -1,0 +1,31 @@
+project('gst-haptic', 'cpp',
+  version : '0.1.0',
+  license : 'LGPL-2.1-or-later',
+  meson_version : '>= 1.0.0',
+  default_options : [
+    'cpp_std=c++17',
+    'warning_level=2',
+    'werror=true',
+    'buildtype=debugoptimized',
+  ])
+
+gst_api_version = '1.0'
+cxx = meson.get_compiler('cpp')
+
+opencv_dep = dependency('opencv4', version : '>= 4.5')
+libusb_dep = dependency('libusb-1.0', version : '>= 1.0.22')
+threads_dep = dependency('threads')
+gst_dep = dependency('gstreamer-1.0', version : '>= 1.22')
+gstbase_dep = dependency('gstreamer-base-1.0', version : '>= 1.22')
+gstvideo_dep = dependency('gstreamer-video-1.0', version : '>= 1.22')
+gstcheck_dep = dependency('gstreamer-check-1.0', version : '>= 1.22', required : get_option('tests'))
+gtest_dep = dependency('gtest', main : true, required : get_option('tests'))
+umockdev_dep = dependency('umockdev-1.0', required : false)
+
+plugins_install_dir = get_option('libdir') / 'gstreamer-1.0'
+
+subdir('src')
+subdir('gst')
+if get_option('tests').allowed()
+  subdir('tests')
+endif

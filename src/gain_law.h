@@ -1,0 +1,76 @@
+// Gain laws: image or object motion → force and torque (thesis 3.1.4, 3.3.3).
+//
+//   linear  eq. (3)–(5), (36)–(41): F = k·V, k = Fmax / Vmax(T), where Vmax(T)
+//           is the running maximum of |V| seen so far (reset on flush/seek).
+//   arctan  eq. (7), (12), (44), (45): F = (2·Fmax/π)·atan(α·V).
+//
+// The thesis writes both laws for a scalar V. For a vector we apply them to
+// the magnitude and keep the direction (default), so the felt direction is the
+// seen direction and |F| < Fmax always; `per_axis` applies the scalar law to
+// each component instead (the result is then clamped to |F| ≤ Fmax by scaling
+// the vector, direction kept).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace haptic {
+
+enum class GainLaw { Linear, Arctan };
+
+// eq. (7)/(12)/(44)/(45), scalar: (2·fmax/π)·atan(alpha·v). Odd, through the
+// origin, |result| < fmax. alpha in 1/(unit of v), e.g. s/px.
+double arctan_gain(double v, double fmax, double alpha);
+
+// eq. (3)/(4)/(36)–(39), scalar: (fmax / vmax)·v; zero when vmax is zero
+// (no motion seen yet), never NaN.
+double linear_gain(double v, double fmax, double vmax);
+
+// eq. (5)/(40)/(41): Vmax(T) = max{ |V(t)| : 0 ≤ t ≤ T }.
+class RunningVmax {
+ public:
+  // Feeds |V(t)| (non-finite values are ignored); returns Vmax(T).
+  double update(double speed);
+  double value() const { return vmax_; }
+  void reset() { vmax_ = 0.0; }
+
+ private:
+  double vmax_ = 0.0;
+};
+
+struct GainSettings {
+  GainLaw law = GainLaw::Arctan;
+  bool per_axis = false;     // arctan per component instead of on the magnitude
+  double fmax_n = 2.0;       // N, Fmax
+  double alpha = 0.01;       // s/px (image motion) or s/m (pose), α of eq. (7)
+  double tau_max_nm = 0.05;  // N·m, τmax of eq. (39)/(45)
+  double beta = 0.01;        // s/rad, β of eq. (45)
+};
+
+// Vector gain controller with the state the linear law needs: separate
+// running maxima for linear and angular velocity (eq. (40) and (41)).
+class GainController {
+ public:
+  // Linear velocity (any unit per second) → force in N; |result| ≤ fmax_n.
+  cv::Vec3d force(const cv::Vec3d &v, const GainSettings &s);
+  // Angular velocity in rad/s → torque in N·m; |result| ≤ tau_max_nm.
+  cv::Vec3d torque(const cv::Vec3d &w, const GainSettings &s);
+  void reset();
+  double vmax() const { return vmax_.value(); }
+  double wmax() const { return wmax_.value(); }
+
+ private:
+  RunningVmax vmax_, wmax_;
+};
+
+// Image or camera frame (x right, y down, z away from the viewer) to the
+// device frame (x right, y up, z toward the user): a half turn about x,
+// (x, y, z) → (x, −y, −z). A proper rotation, so it maps angular velocity
+// the same way. Image y maps to device −y (SPEC, conventions).
+inline cv::Vec3d camera_to_device(const cv::Vec3d &v) {
+  return {v[0], -v[1], -v[2]};
+}
+
+// Scales v so that |v| ≤ limit, direction kept; non-finite input gives zero.
+cv::Vec3d clamp_magnitude(const cv::Vec3d &v, double limit);
+
+}  // namespace haptic

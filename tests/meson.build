@@ -1,0 +1,15 @@
+# Every test runs against the plugin in the build tree, with its own registry.
+test_env = environment()
+test_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst' / 'elements')
+test_env.set('GST_REGISTRY_1_0', meson.project_build_root() / 'tests' / 'registry.bin')
+test_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
+test_env.append('GST_PLUGIN_PATH_1_0', gst_dep.get_variable('pluginsdir'))
+test_env.set('HAPTIC_BUILD_ROOT', meson.project_build_root())
+test_env.set('HAPTIC_SOURCE_ROOT', meson.project_source_root())
+
+subdir('unit')
+subdir('spidar')
+subdir('synth')
+subdir('gst')
+subdir('integration')
+subdir('bench')
