@@ -104,6 +104,32 @@ gboolean motion_transform(GstBuffer *dest, GstMeta *meta, GstBuffer *, GQuark ty
   return TRUE;
 }
 
+/* --- pose --- */
+
+gboolean pose_init(GstMeta *meta, gpointer, GstBuffer *) {
+  auto *m = reinterpret_cast<GstHapticPoseMeta *>(meta);
+  for (int i = 0; i < 9; ++i) m->rotation[i] = (i % 4 == 0) ? 1.0 : 0.0;
+  for (int i = 0; i < 3; ++i) m->translation[i] = m->euler[i] = 0.0;
+  m->n_points = 0;
+  m->reprojection_error_px = 0.0;
+  m->valid = FALSE;
+  return TRUE;
+}
+
+gboolean pose_transform(GstBuffer *dest, GstMeta *meta, GstBuffer *, GQuark type, gpointer data) {
+  gdouble sx, sy;
+  /* A pose is in metres; a scale only changes the reprojection error's px. */
+  if (!transform_kind(type, data, &sx, &sy)) return FALSE;
+  auto *src = reinterpret_cast<GstHapticPoseMeta *>(meta);
+  GstHapticPoseMeta *dst = gst_buffer_add_haptic_pose_meta(dest);
+  if (!dst) return FALSE;
+  memcpy(reinterpret_cast<guint8 *>(dst) + sizeof(GstMeta),
+         reinterpret_cast<const guint8 *>(src) + sizeof(GstMeta),
+         sizeof(GstHapticPoseMeta) - sizeof(GstMeta));
+  dst->reprojection_error_px *= 0.5 * (sx + sy);
+  return TRUE;
+}
+
 /* --- force --- */
 
 gboolean force_init(GstMeta *meta, gpointer, GstBuffer *) {
@@ -218,6 +244,29 @@ GstHapticMotionMeta *gst_buffer_add_haptic_motion_meta(GstBuffer *buffer) {
   g_return_val_if_fail(GST_IS_BUFFER(buffer), nullptr);
   return reinterpret_cast<GstHapticMotionMeta *>(
       gst_buffer_add_meta(buffer, GST_HAPTIC_MOTION_META_INFO, nullptr));
+}
+
+GType gst_haptic_pose_meta_api_get_type(void) {
+  static gsize type = 0;
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, register_api("GstHapticPoseMetaAPI"));
+  return type;
+}
+
+const GstMetaInfo *gst_haptic_pose_meta_get_info(void) {
+  static const GstMetaInfo *info = nullptr;
+  if (g_once_init_enter(&info)) {
+    const GstMetaInfo *mi =
+        gst_meta_register(GST_HAPTIC_POSE_META_API_TYPE, "GstHapticPoseMeta",
+                          sizeof(GstHapticPoseMeta), pose_init, nullptr, pose_transform);
+    g_once_init_leave(&info, mi);
+  }
+  return info;
+}
+
+GstHapticPoseMeta *gst_buffer_add_haptic_pose_meta(GstBuffer *buffer) {
+  g_return_val_if_fail(GST_IS_BUFFER(buffer), nullptr);
+  return reinterpret_cast<GstHapticPoseMeta *>(
+      gst_buffer_add_meta(buffer, GST_HAPTIC_POSE_META_INFO, nullptr));
 }
 
 GType gst_haptic_force_meta_api_get_type(void) {

@@ -11,6 +11,7 @@
  *                        (px/s for image motion, m/s for pose), angular
  *                        velocity (rad/s), which degrees of freedom are valid,
  *                        the number of samples behind it, the region.
+ *   GstHapticPoseMeta    object pose in the camera frame (posit-pose, 6DOF).
  *   GstHapticForceMeta   force (N) and torque (N·m) in the device frame
  *                        (gaincontrol), which components are valid, the law.
  *
@@ -112,6 +113,28 @@ const GstMetaInfo *gst_haptic_motion_meta_get_info(void);
 GstHapticMotionMeta *gst_buffer_add_haptic_motion_meta(GstBuffer *buffer);
 #define gst_buffer_get_haptic_motion_meta(b) \
   ((GstHapticMotionMeta *)gst_buffer_get_meta((b), GST_HAPTIC_MOTION_META_API_TYPE))
+
+/* --- pose (6DOF) ------------------------------------------------------------ */
+
+/* Object pose in the camera frame (x right, y down, z forward, metres):
+ * X_camera = R·X_model + T (thesis eq. (13)-(15)). */
+typedef struct {
+  GstMeta meta;
+  gdouble rotation[9];    /* R, row-major (r00 r01 r02 r10 ...), eq. (14) */
+  gdouble translation[3]; /* T in m, eq. (15) */
+  gdouble euler[3];       /* θx, θy, θz in rad, R = Rz(θz)·Ry(θy)·Rx(θx), eq. (16)-(31) */
+  guint n_points;         /* 2D-3D correspondences used */
+  gdouble reprojection_error_px; /* RMS, px */
+  gboolean valid;
+} GstHapticPoseMeta;
+
+GType gst_haptic_pose_meta_api_get_type(void);
+#define GST_HAPTIC_POSE_META_API_TYPE (gst_haptic_pose_meta_api_get_type())
+const GstMetaInfo *gst_haptic_pose_meta_get_info(void);
+#define GST_HAPTIC_POSE_META_INFO (gst_haptic_pose_meta_get_info())
+GstHapticPoseMeta *gst_buffer_add_haptic_pose_meta(GstBuffer *buffer);
+#define gst_buffer_get_haptic_pose_meta(b) \
+  ((GstHapticPoseMeta *)gst_buffer_get_meta((b), GST_HAPTIC_POSE_META_API_TYPE))
 
 /* --- force ------------------------------------------------------------- */
 
