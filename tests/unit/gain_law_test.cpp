@@ -22,10 +22,10 @@ constexpr double kJnd = 0.07;  // force JND ≈ 7 % (SPEC, human figures)
 TEST(ArctanGain, ThesisFigure12Points) {
   const double fmax = 1.0;
   // (2/π)·atan(αV), values worked out by hand.
-  EXPECT_NEAR(arctan_gain(200, fmax, 0.1), 0.968195, 1e-6);   // atan(20)
-  EXPECT_NEAR(arctan_gain(400, fmax, 0.1), 0.984088, 1e-6);   // atan(40)
-  EXPECT_NEAR(arctan_gain(200, fmax, 0.01), 0.704833, 1e-6);  // atan(2)
-  EXPECT_NEAR(arctan_gain(400, fmax, 0.01), 0.844042, 1e-6);  // atan(4)
+  EXPECT_NEAR(arctan_gain(200, fmax, 0.1), 0.968195, 1e-6);    // atan(20)
+  EXPECT_NEAR(arctan_gain(400, fmax, 0.1), 0.984088, 1e-6);    // atan(40)
+  EXPECT_NEAR(arctan_gain(200, fmax, 0.01), 0.704833, 1e-6);   // atan(2)
+  EXPECT_NEAR(arctan_gain(400, fmax, 0.01), 0.844042, 1e-6);   // atan(4)
   EXPECT_NEAR(arctan_gain(200, fmax, 0.001), 0.125666, 1e-6);  // atan(0.2)
   EXPECT_NEAR(arctan_gain(400, fmax, 0.001), 0.242238, 1e-6);  // atan(0.4)
 
@@ -33,8 +33,8 @@ TEST(ArctanGain, ThesisFigure12Points) {
     const double f1 = arctan_gain(200, fmax, alpha), f2 = arctan_gain(400, fmax, alpha);
     return (f2 - f1) / f1;
   };
-  EXPECT_LT(relative_change(0.1), kJnd);   // saturated: the doubling is not felt
-  EXPECT_GT(relative_change(0.01), kJnd);  // felt
+  EXPECT_LT(relative_change(0.1), kJnd);                  // saturated: the doubling is not felt
+  EXPECT_GT(relative_change(0.01), kJnd);                 // felt
   EXPECT_LT(arctan_gain(400, fmax, 0.001), 0.25 * fmax);  // weak even at 400 px/s
   EXPECT_GT(arctan_gain(200, fmax, 0.01), 0.5 * fmax);    // strong already at 200 px/s
 }
