@@ -12,7 +12,20 @@ project('gst-haptic', 'cpp',
 gst_api_version = '1.0'
 cxx = meson.get_compiler('cpp')
 
-opencv_dep = dependency('opencv4', version : '>= 4.5')
+# opencv4.pc comes only with libopencv-dev, which pulls in every module (VTK,
+# Qt...); the modules we use are enough, found by library name.
+opencv_dep = dependency('opencv4', version : '>= 4.5', required : false)
+if not opencv_dep.found()
+  opencv_libs = []
+  foreach m : ['core', 'imgproc', 'video', 'calib3d', 'features2d', 'flann']
+    opencv_libs += cxx.find_library('opencv_' + m)
+  endforeach
+  if not cxx.has_header('opencv2/core.hpp', args : ['-I/usr/include/opencv4'])
+    error('OpenCV 4 headers not found: install libopencv-video-dev and libopencv-calib3d-dev')
+  endif
+  opencv_dep = declare_dependency(dependencies : opencv_libs,
+    compile_args : ['-isystem', '/usr/include/opencv4'])
+endif
 libusb_dep = dependency('libusb-1.0', version : '>= 1.0.22')
 threads_dep = dependency('threads')
 gst_dep = dependency('gstreamer-1.0', version : '>= 1.22')

@@ -1,1 +1,9 @@
-# tests/integration
+# tests/integration: real pipelines on generated files, and the user scripts.
+integration_pipeline = executable('integration-pipeline', 'pipeline_test.cpp',
+  dependencies : [gst_dep, hapticmeta_dep, opencv_dep, dependency('gtest', main : false)])
+test('integration-pipeline', integration_pipeline, args : [hapticgen], env : test_env,
+  suite : 'integration', timeout : 300, depends : [gsthaptic], is_parallel : false)
+test('integration-scripts', find_program('scripts_test.sh'),
+  args : [meson.project_source_root(), meson.project_build_root()],
+  env : test_env, suite : 'integration', timeout : 300,
+  depends : [gsthaptic, hapticgen, hapticplay], is_parallel : false)

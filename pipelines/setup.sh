@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs what gst-haptic needs on Debian bookworm (when missing), then
+# builds it in ./build. Idempotent: a second run only rebuilds what changed.
+#   pipelines/setup.sh            build dependencies, runtime plugins, build
+#   pipelines/setup.sh --tests    also what the tests need
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+
+pkgs=(g++ meson ninja-build pkg-config
+      libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
+      gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-tools
+      libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev libopencv-calib3d-dev
+      libusb-1.0-0-dev libgtest-dev umockdev libumockdev-dev)
+if [[ ${1:-} == --tests ]]; then
+  pkgs+=(python3 clang libclang-rt-14-dev)
+fi
+
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "==> installing ${#missing[@]} Debian packages: ${missing[*]}"
+  sudo=()
+  [[ $(id -u) -eq 0 ]] || sudo=(sudo)
+  "${sudo[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "==> Debian packages: all present"
+fi
+
+if [[ ! -f build/build.ninja ]]; then
+  echo "==> configuring build/"
+  meson setup build
+fi
+echo "==> building (ninja -C build)"
+ninja -C build
