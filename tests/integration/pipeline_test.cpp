@@ -130,7 +130,7 @@ TEST(Pipeline2Dof, PanForceMatchesTruthArctanAndLinear) {
       const double fx = r.rows[i].f[0], fy = r.rows[i].f[1];
       EXPECT_LT(fx, 0.0);
       EXPECT_LT(fy, 0.0);
-      EXPECT_LE(std::hypot(fx, fy), 1.5 + 1e-9);
+      EXPECT_LE(std::hypot(fx, fy), 1.5 + 1e-5);  // CSV keeps 6 decimals
       EXPECT_EQ(r.rows[i].f[3], 0.0);  // 2DOF: no torque
       err.push_back(std::hypot(fx - mag * v_truth[0] / speed, fy + mag * v_truth[1] / speed) / mag);
     }
