@@ -7,6 +7,7 @@ haptic_spidar_sources = files(
   'tension_distribution.cpp',
   'sim_controller.cpp',
   'servo.cpp',
+  'usb_transport.cpp',
 )
 
 haptic_spidar = static_library('hapticspidar',
@@ -19,3 +20,11 @@ haptic_spidar_dep = declare_dependency(
   link_with : haptic_spidar,
   include_directories : core_inc,
   dependencies : [opencv_dep, libusb_dep, threads_dep])
+
+# The udev rule that lets the desktop user (uaccess) or the plugdev group open
+# the controller without root.
+spidar_udev_rules_dir = get_option('udev-rules-dir')
+if spidar_udev_rules_dir == ''
+  spidar_udev_rules_dir = get_option('prefix') / 'lib' / 'udev' / 'rules.d'
+endif
+install_data('70-spidar.rules', install_dir : spidar_udev_rules_dir)
