@@ -1,0 +1,18 @@
+# hapticpose: 6DOF pose from tracked model points (thesis 3.3): our POSIT,
+# the cv::solvePnP methods, the thesis's Euler angles, linear and angular
+# velocity. Plain C++ on OpenCV, no GStreamer.
+haptic_pose = static_library('hapticpose',
+  files(
+    'euler.cpp',
+    'posit.cpp',
+    'pose_estimator.cpp',
+    'pose_velocity.cpp',
+  ),
+  include_directories : core_inc,
+  dependencies : [opencv_dep],
+  pic : true)
+
+haptic_pose_dep = declare_dependency(
+  link_with : haptic_pose,
+  include_directories : core_inc,
+  dependencies : [opencv_dep])

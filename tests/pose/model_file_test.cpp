@@ -1,0 +1,189 @@
+// The model file reader: what hapticgen writes reads back; every malformed
+// file is an error that names the field.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "cube_points.h"
+#include "pose/pose_estimator.h"
+
+using namespace haptic::pose;
+
+namespace {
+
+std::string write_file(const std::string &name, const std::string &text) {
+  const std::string path = ::testing::TempDir() + "pose_model_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// Reads `text` as a model file; returns the error ("" when it was accepted).
+std::string error_of(const std::string &name, const std::string &text) {
+  ModelFile f;
+  std::string error;
+  const bool ok = read_model_file(write_file(name, text), &f, &error);
+  EXPECT_EQ(ok, error.empty());
+  return ok ? std::string() : error;
+}
+
+const char *kModel4 =
+    "model_points: [[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]]\n"
+    "image_points: [[320, 240], [380, 240], [320, 300], [330, 250]]\n";
+
+}  // namespace
+
+TEST(ModelFile, WhatTheCubeGeneratorWritesReadsBack) {
+  const pose_test::Cube cube;
+  // (.xml too would be nice, but synth writes a comment with "--", which XML forbids.)
+  for (const char *ext : {".yml", ".json"}) {
+    const std::string path = ::testing::TempDir() + "pose_cube_model" + ext;
+    haptic::synth::write_model_file(path, cube.file);
+    ModelFile f;
+    std::string error;
+    ASSERT_TRUE(read_model_file(path, &f, &error)) << error;
+    ASSERT_EQ(f.model_points_m.size(), cube.file.model_points_m.size());
+    for (size_t i = 0; i < f.model_points_m.size(); ++i) {
+      EXPECT_LT(cv::norm(f.model_points_m[i] - cube.file.model_points_m[i]), 1e-12);
+      EXPECT_LT(cv::norm(f.image_points_px[i] - cube.file.image_points_px[i]), 1e-9);
+    }
+    ASSERT_TRUE(f.focal_length_px.has_value());
+    EXPECT_DOUBLE_EQ((*f.focal_length_px)[0], cube.file.focal_length_px);
+    EXPECT_DOUBLE_EQ((*f.focal_length_px)[1], cube.file.focal_length_px);
+    ASSERT_TRUE(f.principal_point_px.has_value());
+    EXPECT_LT(cv::norm(*f.principal_point_px - cube.file.principal_point_px), 1e-12);
+    ASSERT_TRUE(f.image_size_px.has_value());
+    EXPECT_EQ(*f.image_size_px, cube.file.image_size_px);
+  }
+}
+
+TEST(ModelFile, PlainSequencesWithoutHeaderAndJson) {
+  EXPECT_EQ(error_of("plain.yml", std::string("%YAML:1.0\n") + kModel4), "");
+  EXPECT_EQ(error_of("noheader.yml", kModel4), "");
+  EXPECT_EQ(error_of("seq.json",
+                     "{\"model_points\": [[0,0,0],[0.1,0,0],[0,0.1,0],[0,0,0.1]],"
+                     " \"image_points\": [[320,240],[380,240],[320,300],[330,250]],"
+                     " \"focal_length\": [500, 510], \"principal_point\": [319.5, 239.5]}"),
+            "");
+  ModelFile f;
+  std::string error;
+  ASSERT_TRUE(read_model_file(::testing::TempDir() + "pose_model_seq.json", &f, &error));
+  EXPECT_EQ((*f.focal_length_px)[1], 510.0);
+  EXPECT_EQ(f.principal_point_px->x, 319.5);
+  EXPECT_FALSE(f.image_size_px.has_value());
+}
+
+TEST(ModelFile, MalformedFilesNameTheField) {
+  const auto has = [](const std::string &error, const std::string &field) {
+    return error.find(field) != std::string::npos;
+  };
+  std::string e;
+  ModelFile f;
+  EXPECT_FALSE(read_model_file("/nonexistent/dir/model.yml", &f, &e));
+  EXPECT_TRUE(has(e, "cannot be opened")) << e;
+
+  e = error_of("garbage.yml", "%YAML:1.0\nmodel_points: [[0, 0\n  image: {{{\n");
+  EXPECT_FALSE(e.empty());
+
+  e = error_of("nomodel.yml", "image_points: [[1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: missing")) << e;
+
+  e = error_of("noimage.yml", "model_points: [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\n");
+  EXPECT_TRUE(has(e, "image_points: missing")) << e;
+
+  e = error_of("twocols.yml",
+               "model_points: [[0, 0], [1, 0], [0, 1], [0, 0]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: row 0 has 2 values, expected 3")) << e;
+
+  e = error_of("text.yml",
+               "model_points: [[0, 0, a], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: row 0 holds a value that is not a number")) << e;
+
+  e = error_of("three.yml",
+               "model_points: [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: has 3 points; pose needs at least 4")) << e;
+
+  e = error_of("mismatch.yml",
+               "model_points: [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2], [3, 4]]\n");
+  EXPECT_TRUE(has(e, "image_points: has 5 rows, model_points 4")) << e;
+
+  e = error_of("nan.yml",
+               "model_points: [[0, 0, 0], [1, 0, .nan], [0, 1, 0], [0, 0, 1]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: row 1 is not finite")) << e;
+
+  e = error_of("naninf.yml",
+               "model_points: [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [.inf, 2]]\n");
+  EXPECT_TRUE(has(e, "image_points: row 3 is not finite")) << e;
+
+  e = error_of("matrixshape.yml",
+               "%YAML:1.0\nmodel_points: !!opencv-matrix\n  rows: 3\n  cols: 4\n  dt: d\n"
+               "  data: [0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: is 3×4, expected N×3")) << e;
+
+  e = error_of("scalar.yml", "model_points: 3\nimage_points: [[1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: is neither a matrix nor a sequence")) << e;
+
+  e = error_of("line.yml",
+               "model_points: [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: the points lie on one line")) << e;
+
+  e = error_of("same.yml",
+               "model_points: [[1, 1, 1], [1, 1, 1], [1, 1, 1], [1, 1, 1]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e, "model_points: all points coincide")) << e;
+
+  const std::string m4(kModel4);
+  e = error_of("f0.yml", m4 + "focal_length: 0\n");
+  EXPECT_TRUE(has(e, "focal_length: must be finite and > 0")) << e;
+  e = error_of("f3.yml", m4 + "focal_length: [1, 2, 3]\n");
+  EXPECT_TRUE(has(e, "focal_length: expected a sequence of 2 numbers")) << e;
+  e = error_of("fnan.yml", m4 + "focal_length: .nan\n");
+  EXPECT_TRUE(has(e, "focal_length: must be finite")) << e;
+  e = error_of("c1.yml", m4 + "principal_point: 320\n");
+  EXPECT_TRUE(has(e, "principal_point: is one number, expected 2")) << e;
+  e = error_of("cs.yml", m4 + "principal_point: [320, x]\n");
+  EXPECT_TRUE(has(e, "principal_point: holds a value that is not a number")) << e;
+  e = error_of("s.yml", m4 + "image_size: [640.5, 480]\n");
+  EXPECT_TRUE(has(e, "image_size: must be [width, height]")) << e;
+  e = error_of("s0.yml", m4 + "image_size: [0, 480]\n");
+  EXPECT_TRUE(has(e, "image_size")) << e;
+  // The file name is in the message too.
+  EXPECT_TRUE(has(e, "pose_model_s0.yml")) << e;
+}
+
+TEST(ModelFile, IntrinsicsDefaultsAndScaling) {
+  ModelFile f;
+  const CameraIntrinsics d = intrinsics_for_stream(f, cv::Size(640, 480));
+  EXPECT_EQ(d.fx_px, 640.0);
+  EXPECT_EQ(d.fy_px, 640.0);
+  EXPECT_EQ(d.principal_point_px, cv::Point2d(319.5, 239.5));
+
+  f.focal_length_px = cv::Vec2d(576, 576);
+  f.principal_point_px = cv::Point2d(319.5, 239.5);
+  const CameraIntrinsics same = intrinsics_for_stream(f, cv::Size(640, 480));
+  EXPECT_EQ(same.fx_px, 576.0);
+  EXPECT_EQ(same.principal_point_px, cv::Point2d(319.5, 239.5));
+  // Without image_size the file's values are taken as they are.
+  EXPECT_EQ(intrinsics_for_stream(f, cv::Size(320, 240)).fx_px, 576.0);
+  // With it, a stream scaled to half size gets half the focal length, and the
+  // image centre stays the image centre.
+  f.image_size_px = cv::Size(640, 480);
+  const CameraIntrinsics half = intrinsics_for_stream(f, cv::Size(320, 240));
+  EXPECT_DOUBLE_EQ(half.fx_px, 288.0);
+  EXPECT_DOUBLE_EQ(half.fy_px, 288.0);
+  EXPECT_DOUBLE_EQ(half.principal_point_px.x, 159.5);
+  EXPECT_DOUBLE_EQ(half.principal_point_px.y, 119.5);
+  const cv::Matx33d k = half.matrix();
+  EXPECT_EQ(k(0, 0), 288.0);
+  EXPECT_EQ(k(1, 2), 119.5);
+  EXPECT_EQ(k(2, 2), 1.0);
+}
