@@ -18,8 +18,8 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity ! gaincontrol ! spidarsink
- * device=sim
+ * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity \
+ *     ! gaincontrol ! spidarsink device=sim
  * ]|
  */
 #include "gstfeaturetrack.h"

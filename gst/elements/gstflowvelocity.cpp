@@ -13,8 +13,8 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity estimator=median !
- * fakesink
+ * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack \
+ *     ! flowvelocity estimator=median ! fakesink
  * ]|
  */
 #include "gstflowvelocity.h"

@@ -21,8 +21,8 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity ! gaincontrol
- * method=linear fmax=1.5 ! spidarsink device=sim
+ * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity \
+ *     ! gaincontrol method=linear fmax=1.5 ! spidarsink device=sim
  * ]|
  */
 #include "gstgaincontrol.h"

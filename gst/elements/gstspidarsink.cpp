@@ -17,8 +17,8 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 videotestsrc pattern=ball num-buffers=90 ! featuretrack ! flowvelocity !
- * gaincontrol ! spidarsink device=record location=force.csv
+ * gst-launch-1.0 videotestsrc pattern=ball num-buffers=90 ! featuretrack \
+ *     ! flowvelocity ! gaincontrol ! spidarsink device=record location=force.csv
  * ]|
  */
 #include "gstspidarsink.h"

@@ -1,0 +1,199 @@
+// featuretrack + flowvelocity cost at 640×480 and 1280×720, on generated
+// sequences, against baselines measured in the same run:
+//   decode     the pipeline decoding the file to fakesink
+//   chain      the same pipeline with featuretrack ! flowvelocity
+//   ours       FeatureTracker + FlowVelocity on the decoded frames, 1 thread
+//   naive      goodFeaturesToTrack + calcOpticalFlowPyrLK, detecting every
+//              frame with fresh buffers (what the brief measured at ~9/20 ms)
+// ms/frame are medians of repeats; minor page faults per frame from getrusage,
+// under glibc's default allocator (no mallopt here).
+//
+// usage: bench-chain HAPTICGEN [--frames N] [--repeats R]
+#include <gst/app/gstappsink.h>
+#include <gst/gst.h>
+#include <gst/video/video.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <string>
+#include <vector>
+
+#include "feature_tracker.h"
+#include "flow_velocity.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+long minor_faults() {
+  rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_minflt;
+}
+
+struct Sample {
+  double ms_per_frame;
+  double faults_per_frame;
+};
+
+Sample median(std::vector<Sample> v) {
+  std::sort(v.begin(), v.end(),
+            [](const Sample &a, const Sample &b) { return a.ms_per_frame < b.ms_per_frame; });
+  return v[v.size() / 2];
+}
+
+// Runs a gst-launch description to EOS; returns wall ms per frame.
+Sample run_pipeline(const std::string &desc, int frames) {
+  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  if (!p) {
+    std::fprintf(stderr, "cannot build: %s\n", desc.c_str());
+    std::exit(1);
+  }
+  const long f0 = minor_faults();
+  const auto t0 = Clock::now();
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(p);
+  GstMessage *m = gst_bus_timed_pop_filtered(
+      bus, 300 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  const auto t1 = Clock::now();
+  if (!m || GST_MESSAGE_TYPE(m) != GST_MESSAGE_EOS) {
+    std::fprintf(stderr, "pipeline failed: %s\n", desc.c_str());
+    std::exit(1);
+  }
+  gst_message_unref(m);
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(bus);
+  gst_object_unref(p);
+  return {std::chrono::duration<double, std::milli>(t1 - t0).count() / frames,
+          static_cast<double>(minor_faults() - f0) / frames};
+}
+
+std::vector<cv::Mat> decode_gray(const std::string &file) {
+  const std::string desc = "filesrc location=" + file +
+                           " ! decodebin ! videoconvert ! video/x-raw,format=GRAY8 ! appsink "
+                           "name=s sync=false";
+  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  GstElement *s = gst_bin_get_by_name(GST_BIN(p), "s");
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  std::vector<cv::Mat> frames;
+  while (GstSample *smp = gst_app_sink_pull_sample(GST_APP_SINK(s))) {
+    GstVideoInfo info;
+    gst_video_info_from_caps(&info, gst_sample_get_caps(smp));
+    GstMapInfo map;
+    GstBuffer *b = gst_sample_get_buffer(smp);
+    gst_buffer_map(b, &map, GST_MAP_READ);
+    frames.push_back(cv::Mat(info.height, info.width, CV_8UC1, map.data, info.stride[0]).clone());
+    gst_buffer_unmap(b, &map);
+    gst_sample_unref(smp);
+  }
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(s);
+  gst_object_unref(p);
+  return frames;
+}
+
+Sample run_ours(const std::vector<cv::Mat> &frames) {
+  haptic::FeatureTracker tracker;
+  haptic::FlowVelocity fv;
+  haptic::TrackerParams params;
+  std::vector<haptic::MotionSample> samples;
+  samples.reserve(1024);
+  const cv::Rect full(0, 0, frames[0].cols, frames[0].rows);
+  double sink = 0;
+  auto step = [&](const cv::Mat &f) {
+    const auto &tracks = tracker.process(f, full, params);
+    samples.clear();
+    for (const auto &t : tracks)
+      if (t.status == haptic::TrackStatus::Tracked) samples.push_back({t.prev_px, t.cur_px});
+    sink += fv.estimate(samples, 33'333'333, 0.25, haptic::VelocityEstimator::Mean)
+                .velocity_px_s[0];
+  };
+  step(frames[0]);  // first frame sizes the buffers, as a pipeline's first frame does
+  const long f0 = minor_faults();
+  const auto t0 = Clock::now();
+  for (size_t i = 1; i < frames.size(); ++i) step(frames[i]);
+  const auto t1 = Clock::now();
+  const double n = static_cast<double>(frames.size() - 1);
+  if (sink == 12345.678) std::puts("");  // keep the work observable
+  return {std::chrono::duration<double, std::milli>(t1 - t0).count() / n,
+          static_cast<double>(minor_faults() - f0) / n};
+}
+
+Sample run_naive(const std::vector<cv::Mat> &frames) {
+  double sink = 0;
+  const long f0 = minor_faults();
+  const auto t0 = Clock::now();
+  for (size_t i = 1; i < frames.size(); ++i) {
+    std::vector<cv::Point2f> prev, next;
+    std::vector<uchar> status;
+    std::vector<float> err;
+    cv::goodFeaturesToTrack(frames[i - 1], prev, 200, 0.01, 10);
+    if (prev.empty()) continue;
+    cv::calcOpticalFlowPyrLK(frames[i - 1], frames[i], prev, next, status, err, cv::Size(21, 21),
+                             3);
+    for (size_t k = 0; k < prev.size(); ++k)
+      if (status[k]) sink += next[k].x - prev[k].x;
+  }
+  const auto t1 = Clock::now();
+  const double n = static_cast<double>(frames.size() - 1);
+  if (sink == 12345.678) std::puts("");
+  return {std::chrono::duration<double, std::milli>(t1 - t0).count() / n,
+          static_cast<double>(minor_faults() - f0) / n};
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  gst_init(&argc, &argv);
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s HAPTICGEN [--frames N] [--repeats R]\n", argv[0]);
+    return 2;
+  }
+  const std::string gen = argv[1];
+  int frames = 120, repeats = 5;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    if (std::string(argv[i]) == "--frames") frames = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--repeats") repeats = std::atoi(argv[i + 1]);
+  }
+  char tmpl[] = "/tmp/haptic-bench-XXXXXX";
+  const std::string dir = g_mkdtemp(tmpl);
+  std::printf("featuretrack+flowvelocity, %d-frame pan, median of %d runs (%d cores)\n", frames,
+              repeats, cv::getNumberOfCPUs());
+  std::printf("%-9s %-34s %9s %12s %9s\n", "size", "what", "ms/frame", "faults/frame", "ratio");
+  for (const char *size : {"640x480", "1280x720"}) {
+    const std::string file = dir + "/pan-" + size + ".webm";
+    const std::string cmd = gen + " -q --scene pan --size " + size + " --frames " +
+                            std::to_string(frames) + " -o " + file;
+    if (std::system(cmd.c_str()) != 0) return 1;
+    const std::string src = "filesrc location=" + file + " ! decodebin ! ";
+    std::vector<Sample> dec, chain, ours, naive;
+    const std::vector<cv::Mat> gray = decode_gray(file);
+    for (int r = 0; r < repeats; ++r) {
+      dec.push_back(run_pipeline(src + "fakesink sync=false", frames));
+      chain.push_back(
+          run_pipeline(src + "featuretrack ! flowvelocity ! fakesink sync=false", frames));
+      cv::setNumThreads(1);
+      ours.push_back(run_ours(gray));
+      naive.push_back(run_naive(gray));
+      cv::setNumThreads(-1);
+    }
+    const Sample d = median(dec), c = median(chain), o = median(ours), nv = median(naive);
+    std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "decode only (pipeline)", d.ms_per_frame,
+                d.faults_per_frame, "1.00");
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "decode + featuretrack ! flowvelocity",
+                c.ms_per_frame, c.faults_per_frame, c.ms_per_frame / d.ms_per_frame);
+    std::printf("%-9s %-34s %9.2f %12s %9s\n", size, "  elements' share (difference)",
+                c.ms_per_frame - d.ms_per_frame, "", "");
+    std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "tracker+velocity, 1 thread (src/)",
+                o.ms_per_frame, o.faults_per_frame, "1.00");
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "naive GFTT+LK every frame, 1 thread",
+                nv.ms_per_frame, nv.faults_per_frame, nv.ms_per_frame / o.ms_per_frame);
+  }
+  const std::string cleanup = "rm -rf " + dir;
+  return std::system(cleanup.c_str()) == 0 ? 0 : 1;
+}
