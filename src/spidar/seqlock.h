@@ -31,6 +31,23 @@ class SeqLock {
     seq_.store(s + 2, std::memory_order_release);
   }
 
+  // Bounded read for a real-time reader: false (and *out untouched) when a
+  // write is in progress after `attempts` tries, so that a reader that
+  // preempted the writer never spins waiting for it.
+  bool try_load(T *out, int attempts = 4) const noexcept {
+    uint64_t buf[kWords];
+    for (int a = 0; a < attempts; ++a) {
+      const uint32_t s1 = seq_.load(std::memory_order_acquire);
+      if (s1 & 1u) continue;
+      for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_relaxed);
+      std::atomic_thread_fence(std::memory_order_acquire);
+      if (seq_.load(std::memory_order_relaxed) != s1) continue;
+      std::memcpy(out, buf, sizeof(T));
+      return true;
+    }
+    return false;
+  }
+
   T load() const noexcept {
     uint64_t buf[kWords];
     for (;;) {

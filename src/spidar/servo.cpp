@@ -338,7 +338,10 @@ void Servo::run() noexcept {
 
     // Target hand-off and shaping (linear ramp over smoothing_ms, so the
     // 25-60 Hz steps between video frames are not felt).
-    const Target t = target_.load();
+    // Bounded read: if the streaming thread is mid-write, keep last tick's.
+    Target t{};
+    t.seq = last_seq;
+    target_.try_load(&t);
     if (t.seq != last_seq) {
       last_seq = t.seq;
       start_f = shaped_f;

@@ -6,9 +6,29 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <thread>
+
+// Counts every heap allocation in this test program, to show that the servo
+// loop makes none per tick. (GCC flags free() in a replaced operator delete
+// once it inlines both; they do match here.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+static std::atomic<long> g_allocations{0};
+void *operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void *p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept {
+  std::free(p);
+}
+void operator delete(void *p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace haptic::spidar {
 namespace {
@@ -72,6 +92,25 @@ TEST(Servo, RunsAtRateWithSaneStats) {
   EXPECT_FALSE(rig.servo->failure().has_value());
   EXPECT_FALSE(rig.servo->stats().running);
   RecordProperty("realtime", s.realtime ? "yes" : "no");
+}
+
+TEST(Servo, NoHeapAllocationPerTick) {
+  Rig rig = make_rig(held_hand());
+  ASSERT_TRUE(rig.servo->start(nullptr));
+  rig.servo->set_target(cv::Vec3d(2, 0, 1), cv::Vec3d(0, 0.02, 0), 0);
+  std::this_thread::sleep_for(50ms);
+  const long before = g_allocations.load();
+  const uint64_t ticks_before = rig.servo->stats().ticks;
+  for (int i = 0; i < 10; ++i) {
+    rig.servo->set_target(cv::Vec3d(2, 0, i * 0.1), cv::Vec3d(0, 0.02, 0), 0);
+    (void)rig.servo->grip();
+    std::this_thread::sleep_for(30ms);
+  }
+  const long allocations = g_allocations.load() - before;
+  const uint64_t ticks = rig.servo->stats().ticks - ticks_before;
+  rig.servo->stop();
+  EXPECT_GT(ticks, 200u);
+  EXPECT_EQ(allocations, 0) << "over " << ticks << " ticks";
 }
 
 TEST(Servo, GripForceFollowsTarget) {
