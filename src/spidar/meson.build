@@ -8,6 +8,7 @@ haptic_spidar_sources = files(
   'sim_controller.cpp',
   'servo.cpp',
   'usb_transport.cpp',
+  'device.cpp',
 )
 
 haptic_spidar = static_library('hapticspidar',

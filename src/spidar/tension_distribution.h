@@ -24,6 +24,13 @@ struct TensionWeights {
   double lambda_t = 1.0;  // force term, 1/N²
   double lambda_r = 6.0;  // torque term, 1/(N·m)²
   double s = 0.3;         // tension regulariser, 1/N²
+
+  // The SPEC weights (the defaults above).
+  static constexpr TensionWeights spec() { return {1.0, 6.0, 0.3}; }
+  // SPEC's λt, λr with a regulariser small enough that every feasible wrench
+  // comes back (to µN): at the G6X3 centre the SPEC weights give 4.05 N for
+  // a 5 N push and no torque at all for 0.05 N·m.
+  static constexpr TensionWeights accurate() { return {1.0, 6.0, 1e-6}; }
 };
 
 struct TensionResult {

@@ -1,6 +1,7 @@
 #include "spidar/usb_transport.h"
 
 #include <libusb.h>
+#include <unistd.h>
 
 #include <sstream>
 
@@ -36,6 +37,17 @@ std::string read_serial(libusb_device_handle *h, const libusb_device_descriptor 
   const int n = libusb_get_string_descriptor_ascii(h, d.iSerialNumber, buf, sizeof buf);
   return n > 0 ? std::string(reinterpret_cast<char *>(buf), static_cast<std::size_t>(n))
                : std::string();
+}
+
+std::string init_failure(int r) {
+  std::string m =
+      std::string("Cannot use USB on this machine (libusb: ") + libusb_error_name(r) + ")";
+  if (access("/dev/bus/usb", F_OK) != 0)
+    m += ": /dev/bus/usb is missing, as in a container or VM without USB access, so no SPIDAR-G "
+         "can be reached; pass the device through or use the simulated device.";
+  else
+    m += ": check that usbfs is mounted at /dev/bus/usb, or use the simulated device.";
+  return m;
 }
 
 }  // namespace
@@ -79,7 +91,7 @@ std::vector<UsbDeviceInfo> UsbTransport::list(std::string *error) {
   libusb_context *ctx = nullptr;
   const int r = libusb_init(&ctx);
   if (r != 0) {
-    if (error) *error = std::string("Cannot initialise libusb: ") + libusb_error_name(r) + ".";
+    if (error) *error = init_failure(r);
     return found;
   }
   libusb_device **devs = nullptr;
@@ -116,7 +128,7 @@ std::unique_ptr<UsbTransport> UsbTransport::open(const UsbSelector &sel, std::st
   int r = libusb_init(&t->ctx_);
   if (r != 0) {
     t->ctx_ = nullptr;
-    return say(std::string("Cannot initialise libusb: ") + libusb_error_name(r) + ".");
+    return say(init_failure(r));
   }
   libusb_device **devs = nullptr;
   const ssize_t n = libusb_get_device_list(t->ctx_, &devs);

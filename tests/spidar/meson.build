@@ -4,6 +4,7 @@ spidar_unit_tests = {
   'kinematics' : 'test_kinematics.cpp',
   'tension' : 'test_tension_distribution.cpp',
   'sim' : 'test_sim_controller.cpp',
+  'device' : 'test_device.cpp',
 }
 foreach name, src : spidar_unit_tests
   exe = executable('test-spidar-' + name, src,

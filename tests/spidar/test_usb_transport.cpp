@@ -5,6 +5,7 @@
 // clear halt) with packets from the simulated controller. Runs under
 // umockdev-wrapper (see meson.build). Unplug, stalls, busy and timeouts are
 // emulated here too.
+#include "spidar/device.h"
 #include "spidar/servo.h"
 #include "spidar/sim_controller.h"
 #include "spidar/usb_transport.h"
@@ -309,6 +310,26 @@ TEST_F(UsbTransportTest, OpensAndExchangesTheRealBytes) {
   EXPECT_EQ(dev_.sim.snapshot().da, da);
   EXPECT_EQ(dev_.bulk_out.load(), 50);
   EXPECT_EQ(UsbTransport::list().size(), 1u);
+}
+
+TEST_F(UsbTransportTest, AutoPicksTheAttachedController) {
+  DeviceRequest req;
+  OpenedDevice dev;
+  std::string error;
+  ASSERT_TRUE(open_device(req, &dev, &error)) << error;
+  EXPECT_FALSE(dev.simulated);
+  EXPECT_TRUE(dev.warning.empty()) << dev.warning;
+  EXPECT_NE(dev.transport->description().find("serial SPG-0042"), std::string::npos);
+}
+
+TEST_F(UsbTransportTest, AutoWithUnusableControllerWarnsAndSimulates) {
+  dev_.busy = true;
+  DeviceRequest req;
+  OpenedDevice dev;
+  std::string error;
+  ASSERT_TRUE(open_device(req, &dev, &error)) << error;
+  EXPECT_TRUE(dev.simulated);
+  EXPECT_NE(dev.warning.find("in use by another program"), std::string::npos) << dev.warning;
 }
 
 TEST_F(UsbTransportTest, ServoRunsOverUsb) {
