@@ -144,6 +144,8 @@ bool Servo::start(std::string *error) {
     failure_.reset();
   }
   stop_requested_.store(false);
+  for (auto &b : hist_->period) b.store(0, std::memory_order_relaxed);
+  for (auto &b : hist_->latency) b.store(0, std::memory_order_relaxed);
   // Targets handed in from here on are new to the thread, even before it runs.
   start_seq_ = target_.load().seq;
   running_.store(true, std::memory_order_release);

@@ -295,6 +295,23 @@ TEST(Servo, StartFailsClearly) {
   EXPECT_NE(error.find("did not answer"), std::string::npos) << error;
 }
 
+TEST(Servo, RestartsAfterStop) {
+  Rig rig = make_rig(held_hand());
+  ASSERT_TRUE(rig.servo->start(nullptr));
+  std::this_thread::sleep_for(100ms);
+  rig.servo->stop();
+  std::string error;
+  ASSERT_TRUE(rig.servo->start(&error)) << error;
+  rig.servo->set_target(cv::Vec3d(0, 2, 0), cv::Vec3d(0, 0, 0), 0);
+  std::this_thread::sleep_for(150ms);
+  const ServoStats s = rig.servo->stats();
+  rig.servo->stop();
+  EXPECT_GT(s.ticks, 100u);
+  EXPECT_LT(s.ticks, 200u);
+  EXPECT_DOUBLE_EQ(s.target_force_n[1], 2.0);
+  EXPECT_FALSE(rig.servo->failure().has_value());
+}
+
 TEST(Servo, GripFollowsTheHand) {
   Rig rig = make_rig(held_hand(3000));
   ASSERT_TRUE(rig.servo->start(nullptr));
