@@ -28,4 +28,5 @@ spidar_udev_rules_dir = get_option('udev-rules-dir')
 if spidar_udev_rules_dir == ''
   spidar_udev_rules_dir = get_option('prefix') / 'lib' / 'udev' / 'rules.d'
 endif
-install_data('70-spidar.rules', install_dir : spidar_udev_rules_dir)
+spidar_udev_rule = files('70-spidar.rules')
+install_data(spidar_udev_rule, install_dir : spidar_udev_rules_dir)
