@@ -23,10 +23,20 @@ haptic_spidar_dep = declare_dependency(
   dependencies : [opencv_dep, libusb_dep, threads_dep])
 
 # The udev rule that lets the desktop user (uaccess) or the plugdev group open
-# the controller without root.
+# the controller without root. udev reads /etc/udev/rules.d and
+# <udevdir>/rules.d only: a rule under /usr/local is inert, so say so.
 spidar_udev_rules_dir = get_option('udev-rules-dir')
 if spidar_udev_rules_dir == ''
-  spidar_udev_rules_dir = get_option('prefix') / 'lib' / 'udev' / 'rules.d'
+  spidar_udev_pc = dependency('udev', required : false)
+  if spidar_udev_pc.found()
+    spidar_udev_rules_dir = spidar_udev_pc.get_variable(pkgconfig : 'udevdir') / 'rules.d'
+  else
+    spidar_udev_rules_dir = get_option('prefix') / 'lib' / 'udev' / 'rules.d'
+  endif
+endif
+if not spidar_udev_rules_dir.startswith('/etc/') and not spidar_udev_rules_dir.startswith('/usr/lib/') and not spidar_udev_rules_dir.startswith('/lib/')
+  message('70-spidar.rules goes to ' + spidar_udev_rules_dir + ', which udev does not read: ' +
+          'copy it to /etc/udev/rules.d (or configure -Dudev-rules-dir=/etc/udev/rules.d)')
 endif
 spidar_udev_rule = files('70-spidar.rules')
 install_data(spidar_udev_rule, install_dir : spidar_udev_rules_dir)
