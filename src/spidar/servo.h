@@ -1,8 +1,14 @@
-// The SPIDAR-G servo: a 1 kHz thread on absolute deadlines that, every tick,
-// shapes the latest force/torque target, distributes it over the eight
-// strings at the current grip pose, writes the DA packet, reads encoders and
-// updates the grip pose. The streaming thread hands targets in and reads the
-// grip out without ever blocking the loop (sequence-locked hand-off).
+// The SPIDAR-G servo: a 1 kHz thread on absolute deadlines
+// (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME)), SCHED_FIFO when allowed.
+// Each tick: read the latest target (bounded seqlock read) -> shape it (linear
+// ramp over smoothing_ms; watchdog ramps to zero) -> tension QP at the latest
+// grip pose -> DA into the OUT packet -> exchange() -> extend encoders -> pose
+// by 2 Gauss-Newton iterations -> velocity -> publish the grip. This is the
+// cycle "exchange -> pose -> QP -> next OUT" rotated, so the pose used is as
+// fresh as in that order but a new target reaches the wire in the tick that
+// first sees it. The streaming thread hands targets in and reads the grip out
+// without ever blocking the loop; no lock is held across exchange() and the
+// loop makes no heap allocation (tested).
 #pragma once
 
 #include "spidar/frame_preset.h"
