@@ -129,8 +129,10 @@ static GType gst_posit_pose_method_get_type(void) {
        "POSIT, DeMenthon & Davis 1995, the thesis's method (needs 3D spread; coplanar points "
        "fall back to IPPE)",
        "posit"},
-      {GST_POSIT_POSE_METHOD_EPNP, "EPnP (cv::solvePnP): fast, least accurate under noise", "epnp"},
-      {GST_POSIT_POSE_METHOD_SQPNP, "SQPnP (cv::solvePnP): globally optimal", "sqpnp"},
+      {GST_POSIT_POSE_METHOD_EPNP,
+       "EPnP (cv::solvePnP): least accurate under noise; planar models use IPPE", "epnp"},
+      {GST_POSIT_POSE_METHOD_SQPNP,
+       "SQPnP (cv::solvePnP): globally optimal; planar models use IPPE", "sqpnp"},
       {GST_POSIT_POSE_METHOD_ITERATIVE,
        "Levenberg-Marquardt on the reprojection error (cv::solvePnP), from the last pose",
        "iterative"},

@@ -102,12 +102,31 @@ cv::Vec3d rotation_log(const cv::Matx33d &r) {
 bool nearest_rotation(const cv::Matx33d &m, cv::Matx33d *out) {
   for (int i = 0; i < 9; ++i)
     if (!std::isfinite(m.val[i])) return false;
+  const double scale = cv::norm(m);  // Frobenius
+  if (!(scale > 0.0)) return false;
+  const double det = cv::determinant(m);
+  if (det > 1e-9 * scale * scale * scale) {
+    // Polar factor by Newton's iteration X ← (X + X⁻ᵀ)/2: for det > 0 it
+    // converges (quadratically) to the rotation nearest to m, without the
+    // heap allocations of cv::SVD; 3×3 Matx inverses are closed form.
+    cv::Matx33d x = m * (std::sqrt(3.0) / scale);
+    for (int it = 0; it < 30; ++it) {
+      const cv::Matx33d next = 0.5 * (x + x.inv().t());
+      const double change = cv::norm(next - x);
+      x = next;
+      if (change < 1e-15) break;
+    }
+    if (cv::norm(x * x.t() - cv::Matx33d::eye()) < 1e-12) {
+      *out = x;
+      return true;
+    }
+  }
+  // det ≤ 0 (a reflection or worse) or no convergence: through the SVD.
   cv::Matx33d u, vt;
   cv::Vec3d w;
   cv::SVD::compute(m, w, u, vt);
   if (!(w[0] > 0.0) || w[1] < 1e-12 * w[0]) return false;
-  const double det = cv::determinant(u * vt);
-  const cv::Matx33d s(1, 0, 0, 0, 1, 0, 0, 0, det < 0 ? -1.0 : 1.0);
+  const cv::Matx33d s(1, 0, 0, 0, 1, 0, 0, 0, cv::determinant(u * vt) < 0 ? -1.0 : 1.0);
   *out = u * s * vt;
   return true;
 }

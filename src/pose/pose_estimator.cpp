@@ -336,8 +336,11 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
     case PoseMethod::Posit:
       return false;
   }
-  cv::Vec3d rvec = guess ? previous_rvec_ : cv::Vec3d(),
-            tvec = guess ? previous_tvec_m_ : cv::Vec3d();
+  cv::Vec3d rvec, tvec;
+  if (guess) {
+    cv::Rodrigues(previous_rotation_, rvec);
+    tvec = previous_tvec_m_;
+  }
   bool ok = false;
   try {
     ok = cv::solvePnP(frame_model_m_, frame_image_px_, camera_matrix_, cv::noArray(), rvec, tvec,
@@ -513,7 +516,7 @@ void PoseEstimator::evaluate() {
   }
   e.status = PoseStatus::Ok;
   e.reprojection_error_px = rms;
-  cv::Rodrigues(r, previous_rvec_);
+  previous_rotation_ = r;  // the iterative method's start (as rvec only when used)
   previous_tvec_m_ = t;
   have_previous_ = true;
 }

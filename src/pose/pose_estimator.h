@@ -159,7 +159,8 @@ class PoseEstimator {
   PoseEstimate estimate_;
 
   bool have_previous_ = false;
-  cv::Vec3d previous_rvec_, previous_tvec_m_;
+  cv::Matx33d previous_rotation_ = cv::Matx33d::eye();
+  cv::Vec3d previous_tvec_m_;
 };
 
 }  // namespace haptic::pose

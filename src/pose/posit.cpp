@@ -23,10 +23,32 @@ void scatter(const std::vector<cv::Point3d> &model_m, cv::Vec3d *centroid, cv::M
   *s = m;
 }
 
+// Eigenvalues of a symmetric 3×3 matrix, descending, in closed form (the
+// trigonometric solution of the characteristic cubic; cv::eigen would
+// allocate). Absolute error ~1e-16 of the largest, plenty for the planarity
+// ratios tested here.
+cv::Vec3d symmetric_eigenvalues(const cv::Matx33d &a) {
+  const double off = a(0, 1) * a(0, 1) + a(0, 2) * a(0, 2) + a(1, 2) * a(1, 2);
+  if (off == 0.0) {
+    cv::Vec3d d(a(0, 0), a(1, 1), a(2, 2));
+    std::sort(d.val, d.val + 3, [](double x, double y) { return x > y; });
+    return d;
+  }
+  const double q = cv::trace(a) / 3.0;
+  const double p2 = (a(0, 0) - q) * (a(0, 0) - q) + (a(1, 1) - q) * (a(1, 1) - q) +
+                    (a(2, 2) - q) * (a(2, 2) - q) + 2.0 * off;
+  const double p = std::sqrt(p2 / 6.0);
+  const cv::Matx33d b = (a - q * cv::Matx33d::eye()) * (1.0 / p);
+  const double r = std::clamp(cv::determinant(b) / 2.0, -1.0, 1.0);
+  const double phi = std::acos(r) / 3.0;
+  const double l1 = q + 2.0 * p * std::cos(phi);
+  const double l3 = q + 2.0 * p * std::cos(phi + 2.0 * 3.14159265358979323846 / 3.0);
+  return cv::Vec3d(l1, 3.0 * q - l1 - l3, l3);
+}
+
 PointGeometry classify_scatter(const cv::Matx33d &s, size_t n, double planarity_ratio,
                                cv::Vec3d *spread_m) {
-  cv::Vec3d lambda;  // descending
-  cv::eigen(s, lambda);
+  cv::Vec3d lambda = symmetric_eigenvalues(s);  // descending
   for (int i = 0; i < 3; ++i) lambda[i] = std::max(0.0, lambda[i]);
   const cv::Vec3d spread(std::sqrt(lambda[0] / n), std::sqrt(lambda[1] / n),
                          std::sqrt(lambda[2] / n));

@@ -57,7 +57,8 @@ constexpr double kDefaultPlanarityRatio = 0.01;
 // is not what you get: TooFew is returned for n < 4, otherwise the result is
 // meaningless; PoseEstimator checks finiteness when it reads the model file).
 // *spread_m, if given, receives (σ1, σ2, σ3) / √N: the RMS extent along the
-// three principal axes.
+// three principal axes (σ3 of exactly planar points comes out ≲ 1e-8·σ1, not
+// 0: ratios below ~1e-7 cannot be told apart).
 PointGeometry classify_point_geometry(const std::vector<cv::Point3d> &model_m,
                                       double planarity_ratio = kDefaultPlanarityRatio,
                                       cv::Vec3d *spread_m = nullptr);

@@ -1,5 +1,5 @@
 # tests/pose: the 6DOF pose stage (src/pose) against the synthetic cube's truth.
-foreach t : ['euler', 'posit', 'pose_estimator', 'pose_velocity', 'model_file']
+foreach t : ['euler', 'posit', 'pose_estimator', 'pose_velocity', 'model_file', 'alloc']
   exe = executable('pose-' + t, t + '_test.cpp',
     dependencies : [haptic_pose_dep, haptic_synth_dep, gtest_dep])
   test('pose-' + t, exe, env : test_env, suite : 'pose', timeout : 120)
@@ -20,3 +20,8 @@ if is_variable('hapticmeta_dep') and gstcheck_dep.found()
                     haptic_synth_dep, gtest_dep])
   test('pose-gst-element', exe, env : pose_gst_env, suite : 'pose', timeout : 120)
 endif
+
+# The pose benchmark (source in tests/bench/pose): meson test --benchmark --suite pose -v
+bench_pose = executable('bench-pose', '../bench/pose/pose_bench.cpp',
+  dependencies : [haptic_pose_dep, haptic_synth_dep, dependency('opencv4')])
+benchmark('bench-pose', bench_pose, suite : 'pose', timeout : 600)

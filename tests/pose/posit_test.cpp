@@ -112,7 +112,7 @@ TEST(Posit, GeometryIsClassified) {
   cv::Vec3d spread;
   EXPECT_EQ(classify_point_geometry(plane, kDefaultPlanarityRatio, &spread),
             PointGeometry::Coplanar);
-  EXPECT_NEAR(spread[2], 0.0, 1e-12);
+  EXPECT_LT(spread[2], 1e-7 * spread[0]);  // √ε: a backward-stable λ3 is exact to ε·λ1
   EXPECT_EQ(classify_point_geometry(line), PointGeometry::Collinear);
   EXPECT_EQ(classify_point_geometry(same), PointGeometry::Coincident);
   EXPECT_EQ(classify_point_geometry(tetra), PointGeometry::General);
