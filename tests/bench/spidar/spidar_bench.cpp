@@ -151,12 +151,16 @@ void bench_servo(double seconds) {
   }
   const long faults1 = minor_faults();
   const ServoStats s = servo.stats();
-  servo.stop();
   const double window_s = (now_ns() - t0) / 1e9;
+  servo.stop();
+  double load[3] = {0, 0, 0};
+  getloadavg(load, 3);
+  std::printf("machine_load_average_1min %.2f\n", load[0]);
   std::printf("servo_seconds %.2f\n", window_s);
   std::printf("servo_realtime %s (errno %d)\n", s.realtime ? "SCHED_FIFO" : "no", s.realtime_errno);
   std::printf("servo_ticks %llu\n", static_cast<unsigned long long>(s.ticks));
-  std::printf("servo_rate_hz %.3f\n", static_cast<double>(s.ticks - before.ticks) / window_s);
+  std::printf("servo_rate_window_hz %.3f\n",
+              static_cast<double>(s.ticks - before.ticks) / window_s);
   std::printf("servo_rate_whole_run_hz %.3f\n", s.rate_hz);
   std::printf(
       "servo_period_error_p50_us %.1f\nservo_period_error_p99_us %.1f\nservo_period_error_max_us "
