@@ -23,5 +23,5 @@ endif
 
 # The pose benchmark (source in tests/bench/pose): meson test --benchmark --suite pose -v
 bench_pose = executable('bench-pose', '../bench/pose/pose_bench.cpp',
-  dependencies : [haptic_pose_dep, haptic_synth_dep, dependency('opencv4')])
+  dependencies : [haptic_pose_dep, haptic_synth_dep])
 benchmark('bench-pose', bench_pose, suite : 'pose', timeout : 600)
