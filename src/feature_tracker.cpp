@@ -22,6 +22,11 @@ cv::Rect square_roi(cv::Size frame, double cx, double cy, double side_fraction) 
   return cv::Rect(ix, iy, s, s) & cv::Rect(0, 0, frame.width, frame.height);
 }
 
+void FeatureTracker::set_model_points(const std::vector<cv::Point2f> &points_px) {
+  model_points_ = points_px;
+  reset();
+}
+
 void FeatureTracker::reset() {
   have_prev_ = false;
   live_.clear();
@@ -93,12 +98,27 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
     live_.clear();
   }
 
-  if (static_cast<int>(live_.size()) < p.min_features || live_.empty()) detect(gray, p);
+  if (model_mode()) {
+    if (!have_prev_) seed_model_points();
+  } else if (static_cast<int>(live_.size()) < p.min_features || live_.empty()) {
+    detect(gray, p);
+  }
 
   std::swap(prev_pyr_, cur_pyr_);
   prev_crop_ = cur_crop;
   have_prev_ = true;
   return out_;
+}
+
+void FeatureTracker::seed_model_points() {
+  for (size_t i = 0; i < model_points_.size(); ++i) {
+    Track t;
+    t.id = static_cast<uint32_t>(i);
+    t.prev_px = t.cur_px = model_points_[i];
+    t.status = TrackStatus::New;
+    out_.push_back(t);
+    if (inside(roi_, t.cur_px)) live_.push_back(t);
+  }
 }
 
 void FeatureTracker::detect(const cv::Mat &gray, const TrackerParams &p) {

@@ -48,12 +48,19 @@ class FeatureTracker {
                                     const TrackerParams &p);
   void reset();
 
+  // Model mode (6DOF, thesis 3.3.1): follow exactly these points, seen in
+  // the first frame after a (re)start, with id = index, and never detect new
+  // ones; a lost point stays lost until the next restart. Empty: detection.
+  void set_model_points(const std::vector<cv::Point2f> &points_px);
+  bool model_mode() const { return !model_points_.empty(); }
+
   bool detected_last_frame() const { return detected_last_; }
   uint64_t detections() const { return detections_; }
   const cv::Rect &last_roi() const { return roi_; }
 
  private:
   void detect(const cv::Mat &gray, const TrackerParams &p);
+  void seed_model_points();
 
   std::vector<cv::Mat> prev_pyr_, cur_pyr_;
   cv::Rect prev_crop_;  // frame px covered by prev_pyr_
@@ -66,6 +73,7 @@ class FeatureTracker {
 
   std::vector<Track> live_;  // tracks alive after this frame
   std::vector<Track> out_;   // what process() returns
+  std::vector<cv::Point2f> model_points_;
   std::vector<cv::Point2f> prev_pts_, next_pts_, live_pts_, new_pts_;
   std::vector<uchar> status_;
   std::vector<float> err_;

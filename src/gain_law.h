@@ -13,6 +13,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <cmath>
+
 namespace haptic {
 
 enum class GainLaw { Linear, Arctan };
@@ -52,7 +54,8 @@ class GainController {
  public:
   // Linear velocity (any unit per second) → force in N; |result| ≤ fmax_n.
   cv::Vec3d force(const cv::Vec3d &v, const GainSettings &s);
-  // Angular velocity in rad/s → torque in N·m; |result| ≤ tau_max_nm.
+  // Angular velocity (deg/s for the arctan law's β) → torque in N·m;
+  // |result| ≤ tau_max_nm.
   cv::Vec3d torque(const cv::Vec3d &w, const GainSettings &s);
   void reset();
   double vmax() const { return vmax_.value(); }
@@ -69,6 +72,15 @@ class GainController {
 inline cv::Vec3d camera_to_device(const cv::Vec3d &v) {
   return {v[0], -v[1], -v[2]};
 }
+
+// Units the laws see for object motion from a pose (6DOF). The thesis keeps
+// α = β = 0.01 for 6DOF (3.3.3) as for image motion in px/s; with motion in
+// m/s and rad/s that would render almost nothing (0.05 m/s → 0.03 % of Fmax).
+// The thesis's device and POSIT worked in mm and degrees, so the laws are fed
+// mm/s and deg/s: 0.05 m/s → 50 mm/s → atan(0.5), 30 % of Fmax, and
+// 0.5 rad/s → 28.6 deg/s → 18 % of τmax. The linear law is scale-free.
+constexpr double kPoseLinearToLaw = 1000.0;         // m/s → mm/s
+constexpr double kPoseAngularToLaw = 180.0 / M_PI;  // rad/s → deg/s
 
 // Scales v so that |v| ≤ limit, direction kept; non-finite input gives zero.
 cv::Vec3d clamp_magnitude(const cv::Vec3d &v, double limit);

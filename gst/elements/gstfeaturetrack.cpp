@@ -16,6 +16,12 @@
  * the live ones, so ids are stable. Flush, seek, discont and caps changes
  * start the tracks anew.
  *
+ * With model-file set (6DOF, thesis 3.3), it follows exactly the file's
+ * image_points, the model points as seen in the first frame, with track id =
+ * row of the file, and detects nothing; points that cannot be followed are
+ * reported LOST once and stay lost. After a flush or seek the file's points
+ * are taken again for the first frame that follows, so seek only to the start.
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity \
@@ -31,6 +37,7 @@
 
 #include "feature_tracker.h"
 #include "frame_interval.h"
+#include "pose/pose_estimator.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_feature_track_debug);
 #define GST_CAT_DEFAULT gst_feature_track_debug
@@ -47,6 +54,7 @@ enum {
   PROP_ROI_X,
   PROP_ROI_Y,
   PROP_ROI_SIZE,
+  PROP_MODEL_FILE,
 };
 
 #define DEFAULT_MAX_FEATURES 200
@@ -83,6 +91,7 @@ struct _GstFeatureTrack {
   gint min_features;
   GstFeatureTrackRoiMode roi_mode;
   gdouble roi_x, roi_y, roi_size;
+  gchar *model_file;
 
   FeatureTrackState *state; /* streaming thread only */
 };
@@ -151,6 +160,10 @@ static void gst_feature_track_set_property(GObject *object, guint prop_id, const
     case PROP_ROI_SIZE:
       self->roi_size = g_value_get_double(value);
       break;
+    case PROP_MODEL_FILE:
+      g_free(self->model_file);
+      self->model_file = g_value_dup_string(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -192,6 +205,9 @@ static void gst_feature_track_get_property(GObject *object, guint prop_id, GValu
       break;
     case PROP_ROI_SIZE:
       g_value_set_double(value, self->roi_size);
+      break;
+    case PROP_MODEL_FILE:
+      g_value_set_string(value, self->model_file);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -316,10 +332,16 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
 
     if (tracks.empty() && !st->warned_no_features) {
       st->warned_no_features = true;
-      GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                          ("No features to track: the video (or region) looks textureless, so "
-                           "no motion can be felt until texture appears."),
-                          ("region %dx%d at (%d,%d)", r.width, r.height, r.x, r.y));
+      if (st->tracker.model_mode())
+        GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                            ("Every model point is lost: no pose, so no 6DOF force, until the "
+                             "stream restarts."),
+                            ("region %dx%d at (%d,%d)", r.width, r.height, r.x, r.y));
+      else
+        GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                            ("No features to track: the video (or region) looks textureless, so "
+                             "no motion can be felt until texture appears."),
+                            ("region %dx%d at (%d,%d)", r.width, r.height, r.x, r.y));
     } else if (!tracks.empty()) {
       st->warned_no_features = false;
     }
@@ -355,6 +377,25 @@ static gboolean gst_feature_track_sink_event(GstBaseTransform *trans, GstEvent *
 
 static gboolean gst_feature_track_start(GstBaseTransform *trans) {
   GstFeatureTrack *self = GST_FEATURE_TRACK(trans);
+  GST_OBJECT_LOCK(self);
+  const std::string model_file = self->model_file ? self->model_file : "";
+  GST_OBJECT_UNLOCK(self);
+  std::vector<cv::Point2f> model_points;
+  if (!model_file.empty()) {
+    // 6DOF: follow the model file's image points instead of detecting.
+    haptic::pose::ModelFile model;
+    std::string error;
+    if (!haptic::pose::read_model_file(model_file, &model, &error)) {
+      GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", error.c_str()),
+                        ("model-file=%s", model_file.c_str()));
+      return FALSE;
+    }
+    for (const cv::Point2d &q : model.image_points_px)
+      model_points.emplace_back(static_cast<float>(q.x), static_cast<float>(q.y));
+    GST_INFO_OBJECT(self, "following the %zu image points of %s", model_points.size(),
+                    model_file.c_str());
+  }
+  self->state->tracker.set_model_points(model_points);
   reset_tracking(self, "start");
   self->state->warned_no_features = false;
   return TRUE;
@@ -364,6 +405,7 @@ static void gst_feature_track_finalize(GObject *object) {
   GstFeatureTrack *self = GST_FEATURE_TRACK(object);
   delete self->state;
   self->state = nullptr;
+  g_free(self->model_file);
   G_OBJECT_CLASS(gst_feature_track_parent_class)->finalize(object);
 }
 
@@ -424,6 +466,16 @@ static void gst_feature_track_class_init(GstFeatureTrackClass *klass) {
                           "Side of the square region, fraction of the smaller dimension", 0.0, 1.0,
                           DEFAULT_ROI_SIZE, flags));
 
+  g_object_class_install_property(
+      gobject_class, PROP_MODEL_FILE,
+      g_param_spec_string(
+          "model-file", "Model file",
+          "6DOF: follow exactly the image_points of this model file (YAML/JSON, see posit-pose), "
+          "id = row, instead of detecting features; they are the points of the first frame",
+          nullptr,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                   GST_PARAM_MUTABLE_READY)));
+
   gst_element_class_set_static_metadata(
       element_class, "Feature tracker", "Filter/Analyzer/Video",
       "Shi-Tomasi features tracked by pyramidal Lucas-Kanade; attaches GstHapticTracksMeta",
@@ -454,5 +506,6 @@ static void gst_feature_track_init(GstFeatureTrack *self) {
   self->roi_x = DEFAULT_ROI_X;
   self->roi_y = DEFAULT_ROI_Y;
   self->roi_size = DEFAULT_ROI_SIZE;
+  self->model_file = nullptr;
   self->state = new FeatureTrackState();
 }

@@ -15,6 +15,12 @@
  *   direction kept, so |F| < fmax always. per-axis=true applies it to each
  *   component instead (then clamped to fmax by scaling, direction kept).
  *
+ * Pose motion from posit-pose (camera frame, m/s and rad/s) is fed to the
+ * laws in mm/s and deg/s, the units the thesis's α = β = 0.01 were chosen
+ * in; torque follows eq. (37)/(39) (linear, own running maximum of |ω|) or
+ * eq. (45) (arctan, beta and tau-max). Camera to device: (x, y, z) →
+ * (x, −y, −z), a half turn about x, for force and torque alike.
+ *
  * Changing method (or any property) while playing takes effect on the next
  * buffer: that is how a user swaps controllers. Only what the motion carries
  * is rendered: image motion gives force in x and y and no torque.
@@ -142,11 +148,15 @@ static GstFlowReturn gst_gain_control_transform_ip(GstBaseTransform *trans, GstB
     return GST_FLOW_OK;
   }
 
-  // Only the components the motion carries; the rest stay zero.
+  // Only the components the motion carries; the rest stay zero. Pose
+  // motion (m/s, rad/s) reaches the laws in mm/s and deg/s (see gain_law.h).
+  const bool pose = motion->units == GST_HAPTIC_UNITS_METRES;
+  const double linear_scale = pose ? haptic::kPoseLinearToLaw : 1.0;
   cv::Vec3d v(0, 0, 0), w(0, 0, 0);
   for (int i = 0; i < 3; ++i) {
-    if (motion->valid & (GST_HAPTIC_DOF_X << i)) v[i] = motion->linear[i];
-    if (motion->valid & (GST_HAPTIC_DOF_RX << i)) w[i] = motion->angular[i];
+    if (motion->valid & (GST_HAPTIC_DOF_X << i)) v[i] = motion->linear[i] * linear_scale;
+    if (motion->valid & (GST_HAPTIC_DOF_RX << i))
+      w[i] = motion->angular[i] * haptic::kPoseAngularToLaw;
   }
   GstHapticForceMeta *f = gst_buffer_add_haptic_force_meta(buf);
   f->law = settings.law == haptic::GainLaw::Linear ? GST_HAPTIC_LAW_LINEAR : GST_HAPTIC_LAW_ARCTAN;
@@ -213,7 +223,7 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_ALPHA,
       g_param_spec_double("alpha", "Alpha",
-                          "Arctan law slope α (s/px for image motion, s/m for pose)", 0.0, 1e6,
+                          "Arctan law slope α (s/px for image motion, s/mm for pose)", 0.0, 1e6,
                           DEFAULT_ALPHA, flags));
   g_object_class_install_property(
       gobject_class, PROP_TAU_MAX,
@@ -221,7 +231,7 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
                           DEFAULT_TAU_MAX, flags));
   g_object_class_install_property(
       gobject_class, PROP_BETA,
-      g_param_spec_double("beta", "Beta", "Arctan law slope β for torque (s/rad)", 0.0, 1e6,
+      g_param_spec_double("beta", "Beta", "Arctan law slope β for torque (s/deg)", 0.0, 1e6,
                           DEFAULT_BETA, flags));
 
   gst_element_class_set_static_metadata(

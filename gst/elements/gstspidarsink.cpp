@@ -28,6 +28,12 @@
  * rate, jitter, overruns, QP residual and saturated strings; the `stats`
  * property reads the same at any time.
  *
+ * qp-weights=accurate (default) distributes force and torque so that every
+ * feasible wrench comes back exactly; qp-weights=spec uses the weights of
+ * Springhead's SPIDAR code (s = 0.3), measured here to render 4.05 N of a
+ * 5 N push and no torque at all at the centre of a G6X3 (stats report the
+ * residual either way).
+ *
  * The sink answers the allocation query with GstVideoMeta, so a tee in front
  * of it keeps offering video meta to the other branch.
  *
@@ -51,9 +57,8 @@
 #include <string>
 
 #include "quaternion.h"
+#include "spidar/device.h"
 #include "spidar/servo.h"
-#include "spidar/sim_controller.h"
-#include "spidar/usb_transport.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_spidar_sink_debug);
 #define GST_CAT_DEFAULT gst_spidar_sink_debug
@@ -77,8 +82,14 @@ enum {
   PROP_USB_SERIAL,
   PROP_SIM_HAND,
   PROP_POINTER,
+  PROP_QP_WEIGHTS,
   PROP_STATS,
 };
+
+typedef enum {
+  GST_SPIDAR_QP_ACCURATE = 0, /* every feasible wrench reproduced */
+  GST_SPIDAR_QP_SPEC = 1,     /* s = 0.3: smoother tensions, weaker force, no torque */
+} GstSpidarQpWeights;
 
 #define DEFAULT_DEVICE GST_SPIDAR_DEVICE_AUTO
 #define DEFAULT_FRAME GST_SPIDAR_FRAME_G6X3
@@ -104,6 +115,7 @@ struct SpidarSettings {
   std::string usb_serial;
   std::string sim_hand;
   bool pointer = true;
+  GstSpidarQpWeights qp_weights = GST_SPIDAR_QP_ACCURATE;
 };
 
 /* What lives between start() and stop(). The servo thread owns the device;
@@ -164,6 +176,21 @@ static GType gst_spidar_frame_get_type(void) {
       {0, nullptr, nullptr}};
   if (g_once_init_enter(&id))
     g_once_init_leave(&id, g_enum_register_static("GstSpidarFrame", values));
+  return id;
+}
+
+static GType gst_spidar_qp_weights_get_type(void) {
+  static gsize id = 0;
+  static const GEnumValue values[] = {
+      {GST_SPIDAR_QP_ACCURATE,
+       "λt = 1, λr = 6, s = 1e-6: every feasible force and torque is reproduced", "accurate"},
+      {GST_SPIDAR_QP_SPEC,
+       "λt = 1, λr = 6, s = 0.3 (Springhead's): lower tensions, but 5 N comes out as 4 N and "
+       "torque as none",
+       "spec"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&id))
+    g_once_init_leave(&id, g_enum_register_static("GstSpidarQpWeights", values));
   return id;
 }
 
@@ -314,6 +341,9 @@ static void gst_spidar_sink_set_property(GObject *object, guint prop_id, const G
     case PROP_POINTER:
       s.pointer = g_value_get_boolean(value);
       break;
+    case PROP_QP_WEIGHTS:
+      s.qp_weights = static_cast<GstSpidarQpWeights>(g_value_get_enum(value));
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -379,6 +409,9 @@ static void gst_spidar_sink_get_property(GObject *object, guint prop_id, GValue 
     case PROP_POINTER:
       g_value_set_boolean(value, s.pointer);
       break;
+    case PROP_QP_WEIGHTS:
+      g_value_set_enum(value, s.qp_weights);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -387,54 +420,34 @@ static void gst_spidar_sink_get_property(GObject *object, guint prop_id, GValue 
 }
 
 /* Opens the device the settings ask for; nullptr (with an element error
- * posted) when it cannot. */
-static std::unique_ptr<SpidarRun> open_device(GstSpidarSink *self, const SpidarSettings &s) {
+ * posted) when it cannot. The choice itself is src/spidar/device. */
+static std::unique_ptr<SpidarRun> open_run(GstSpidarSink *self, const SpidarSettings &s) {
   auto run = std::make_unique<SpidarRun>();
   const spidar::FramePreset frame = preset_of(s.frame);
   for (int i = 0; i < 3; ++i) run->workspace_m[i] = 2.0 * frame.half_size_m[i];
   if (s.device == GST_SPIDAR_DEVICE_RECORD) return run;
 
-  std::unique_ptr<spidar::Transport> transport;
-  if (s.device == GST_SPIDAR_DEVICE_USB || s.device == GST_SPIDAR_DEVICE_AUTO) {
-    spidar::UsbSelector sel;
-    sel.bus = s.usb_bus;
-    sel.address = s.usb_address;
-    sel.serial = s.usb_serial;
-    std::string error;
-    std::vector<spidar::UsbDeviceInfo> attached = spidar::UsbTransport::list(&error);
-    if (s.device == GST_SPIDAR_DEVICE_USB || !attached.empty()) {
-      auto usb = spidar::UsbTransport::open(sel, &error);
-      if (!usb) {
-        GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ_WRITE, ("%s", error.c_str()),
-                          ("device=%s, %zu SPIDAR-G attached",
-                           s.device == GST_SPIDAR_DEVICE_USB ? "usb" : "auto", attached.size()));
-        return nullptr;
-      }
-      run->device_name = usb->description();
-      transport = std::move(usb);
-    } else {
-      GST_ELEMENT_WARNING(self, RESOURCE, NOT_FOUND,
-                          ("No SPIDAR-G attached: rendering on the simulated one."),
-                          ("device=auto found no USB 0x0CEC:0x0205; set device=sim to silence "
-                           "this, device=usb to require the hardware"));
-    }
+  spidar::DeviceRequest req;
+  req.kind = s.device == GST_SPIDAR_DEVICE_USB   ? spidar::DeviceKind::kUsb
+             : s.device == GST_SPIDAR_DEVICE_SIM ? spidar::DeviceKind::kSim
+                                                 : spidar::DeviceKind::kAuto;
+  req.usb.bus = s.usb_bus;
+  req.usb.address = s.usb_address;
+  req.usb.serial = s.usb_serial;
+  req.sim.frame = frame;
+  req.sim_hand_path = s.sim_hand;
+  spidar::OpenedDevice dev;
+  std::string error;
+  if (!spidar::open_device(req, &dev, &error)) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ_WRITE, ("%s", error.c_str()),
+                      ("device=%s", spidar::device_kind_name(req.kind)));
+    return nullptr;
   }
-  if (!transport) {
-    spidar::SimConfig sc;
-    sc.frame = frame;
-    if (!s.sim_hand.empty()) {
-      std::string error;
-      if (!spidar::load_hand_path_csv(s.sim_hand, &sc.hand_path, &error)) {
-        GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("%s", error.c_str()),
-                          ("sim-hand=%s", s.sim_hand.c_str()));
-        return nullptr;
-      }
-    }
-    auto sim = std::make_unique<spidar::SimController>(sc);
-    run->sim = sim.get();
-    run->device_name = sim->description();
-    transport = std::move(sim);
-  }
+  if (!dev.warning.empty())
+    GST_ELEMENT_WARNING(self, RESOURCE, NOT_FOUND, ("%s", dev.warning.c_str()),
+                        ("set device=sim to silence this, device=usb to require the hardware"));
+  run->sim = dev.sim;
+  run->device_name = dev.transport->description();
 
   spidar::ServoConfig cfg = spidar::ServoConfig::for_frame(frame);
   if (s.tension_min_n > 0) cfg.tension_min_n = s.tension_min_n;
@@ -443,8 +456,9 @@ static std::unique_ptr<SpidarRun> open_device(GstSpidarSink *self, const SpidarS
   cfg.taumax_nm = s.taumax_nm;
   cfg.smoothing_ms = s.smoothing_ms;
   cfg.watchdog_ms = s.watchdog_ms;
-  run->servo = std::make_unique<spidar::Servo>(std::move(transport), cfg);
-  std::string error;
+  cfg.weights = s.qp_weights == GST_SPIDAR_QP_SPEC ? spidar::TensionWeights::spec()
+                                                   : spidar::TensionWeights::accurate();
+  run->servo = std::make_unique<spidar::Servo>(std::move(dev.transport), cfg);
   if (!run->servo->start(&error)) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", error.c_str()),
                       ("%s", run->device_name.c_str()));
@@ -474,7 +488,7 @@ static gboolean gst_spidar_sink_start(GstBaseSink *sink) {
                       ("device=record needs a file to write: set location=FILE.csv."), (nullptr));
     return FALSE;
   }
-  std::unique_ptr<SpidarRun> run = open_device(self, s);
+  std::unique_ptr<SpidarRun> run = open_run(self, s);
   if (!run) return FALSE;
   if (!s.location.empty()) {
     run->csv = fopen(s.location.c_str(), "w");
@@ -736,6 +750,12 @@ static void gst_spidar_sink_class_init(GstSpidarSinkClass *klass) {
                            "Send the grip pose upstream as a haptic-pointer event each frame", TRUE,
                            playing));
   g_object_class_install_property(
+      gobject_class, PROP_QP_WEIGHTS,
+      g_param_spec_enum("qp-weights", "QP weights",
+                        "Weights of the tension distribution (force and torque to string "
+                        "tensions)",
+                        gst_spidar_qp_weights_get_type(), GST_SPIDAR_QP_ACCURATE, ready));
+  g_object_class_install_property(
       gobject_class, PROP_STATS,
       g_param_spec_boxed("stats", "Statistics",
                          "Frames rendered, current target (fx..tz in N, N·m), servo rate, "
@@ -758,6 +778,7 @@ static void gst_spidar_sink_class_init(GstSpidarSinkClass *klass) {
   GST_DEBUG_CATEGORY_INIT(gst_spidar_sink_debug, "spidarsink", 0, "SPIDAR-G sink");
   gst_type_mark_as_plugin_api(gst_spidar_device_get_type(), static_cast<GstPluginAPIFlags>(0));
   gst_type_mark_as_plugin_api(gst_spidar_frame_get_type(), static_cast<GstPluginAPIFlags>(0));
+  gst_type_mark_as_plugin_api(gst_spidar_qp_weights_get_type(), static_cast<GstPluginAPIFlags>(0));
 }
 
 static void gst_spidar_sink_init(GstSpidarSink *self) {

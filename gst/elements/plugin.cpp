@@ -4,6 +4,7 @@
 #include "gstfeaturetrack.h"
 #include "gstflowvelocity.h"
 #include "gstgaincontrol.h"
+#include "gstpositpose.h"
 #include "gstspidarsink.h"
 
 static gboolean plugin_init(GstPlugin *plugin) {
@@ -12,11 +13,12 @@ static gboolean plugin_init(GstPlugin *plugin) {
   ok |= GST_ELEMENT_REGISTER(flowvelocity, plugin);
   ok |= GST_ELEMENT_REGISTER(gaincontrol, plugin);
   ok |= GST_ELEMENT_REGISTER(spidarsink, plugin);
+  ok |= GST_ELEMENT_REGISTER(positpose, plugin);
   return ok;
 }
 
 #define PACKAGE "gst-haptic"
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, haptic,
                   "Haptic rendering of the motion in video (featuretrack, flowvelocity, "
-                  "gaincontrol, spidarsink)",
+                  "posit-pose, gaincontrol, spidarsink)",
                   plugin_init, "0.1.0", "LGPL", "gst-haptic", "https://github.com/gst-haptic")

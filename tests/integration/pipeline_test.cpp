@@ -131,7 +131,7 @@ TEST(Pipeline2Dof, PanForceMatchesTruthArctanAndLinear) {
       EXPECT_LT(fx, 0.0);
       EXPECT_LT(fy, 0.0);
       EXPECT_LE(std::hypot(fx, fy), 1.5 + 1e-5);  // CSV keeps 6 decimals
-      EXPECT_EQ(r.rows[i].f[3], 0.0);  // 2DOF: no torque
+      EXPECT_EQ(r.rows[i].f[3], 0.0);             // 2DOF: no torque
       err.push_back(std::hypot(fx - mag * v_truth[0] / speed, fy + mag * v_truth[1] / speed) / mag);
     }
     const double median = percentile(err, 0.5), p95 = percentile(err, 0.95);
@@ -209,6 +209,46 @@ TEST(Pipeline2Dof, TexturelessWarnsOnceAndGivesZeroForce) {
   gst_object_unref(pipe);
   for (const Row &row : read_force_csv(g_dir + "/flat.csv"))
     for (double v : row.f) EXPECT_EQ(v, 0.0);
+}
+
+// 6DOF: translation felt as force, rotation as torque, in the device frame
+// (camera (x, y, z) → device (x, −y, −z)), against the cube's truth.
+TEST(Pipeline6Dof, CubeForceAndTorqueFollowTheTruePose) {
+  const std::string model = g_dir + "/cube.yml";
+  const std::string file = generate("cube", "--scene cube --frames 45 --model " + model);
+  // Generator defaults: v = (0.03, −0.015, 0.02) m/s, ω = (0.1, 0.2, 0.1) rad/s, camera frame.
+  const cv::Vec3d v_dev(0.03, 0.015, -0.02), w_dev(0.1, -0.2, -0.1);
+  for (const std::string method : {"posit", "sqpnp"}) {
+    const RunResult r =
+        run(file,
+            "featuretrack model-file=" + model + " ! posit-pose model-file=" + model +
+                " method=" + method + " ! gaincontrol",
+            g_dir + "/cube-" + method + ".csv");
+    ASSERT_TRUE(r.eos) << r.error;
+    ASSERT_EQ(r.rows.size(), 45u);
+    std::vector<double> force_deg, torque_deg;
+    for (size_t i = 2; i < r.rows.size(); ++i) {
+      const cv::Vec3d f(r.rows[i].f[0], r.rows[i].f[1], r.rows[i].f[2]);
+      const cv::Vec3d t(r.rows[i].f[3], r.rows[i].f[4], r.rows[i].f[5]);
+      ASSERT_GT(cv::norm(f), 0.0) << "frame " << i;
+      EXPECT_LE(cv::norm(f), 2.0 + 1e-5);
+      EXPECT_LE(cv::norm(t), 0.05 + 1e-5);
+      force_deg.push_back(
+          std::acos(std::clamp(f.dot(v_dev) / cv::norm(f) / cv::norm(v_dev), -1.0, 1.0)) * 180 /
+          M_PI);
+      if (cv::norm(t) > 0)
+        torque_deg.push_back(
+            std::acos(std::clamp(t.dot(w_dev) / cv::norm(t) / cv::norm(w_dev), -1.0, 1.0)) * 180 /
+            M_PI);
+    }
+    std::printf(
+        "cube %s: force direction error median %.1f° p95 %.1f°, torque median %.1f° "
+        "p95 %.1f°\n",
+        method.c_str(), percentile(force_deg, 0.5), percentile(force_deg, 0.95),
+        percentile(torque_deg, 0.5), percentile(torque_deg, 0.95));
+    EXPECT_LT(percentile(force_deg, 0.5), 5.0);
+    EXPECT_LT(percentile(torque_deg, 0.5), 8.0);
+  }
 }
 
 int main(int argc, char **argv) {

@@ -22,6 +22,12 @@ hapticplay "$dir/pan.webm" --fast --law linear --device "record:$dir/b.csv" >"$d
 grep -q "20 frames rendered" "$dir/b.log" || { cat "$dir/b.log"; fail "hapticplay: no summary"; }
 tail -n 1 "$dir/b.csv" | awk -F, '{ exit !($2 > 1.9 && $2 <= 2.0) }' || fail "hapticplay linear: fx should be near fmax"
 
+hapticgen -q --scene cube --frames 15 -o "$dir/cube.webm" --model "$dir/cube.yml"
+bash "$src/pipelines/6dof-cube.sh" "$dir/cube.webm" "$dir/cube.yml" --fast --device "record:$dir/g.csv" \
+  >"$dir/g.log" 2>&1 || { cat "$dir/g.log"; fail "6dof-cube.sh failed"; }
+[ "$(wc -l <"$dir/g.csv")" -eq 16 ] || fail "6dof-cube.sh: expected 15 rows"
+tail -n 1 "$dir/g.csv" | awk -F, '{ exit !($5 != 0 && $2 > 0) }' || fail "6dof-cube.sh: no torque or wrong force"
+
 set +e
 hapticplay "$dir/missing.webm" >"$dir/c.log" 2>&1; rc=$?
 [ $rc -eq 2 ] && grep -q "cannot read" "$dir/c.log" || fail "hapticplay missing file: rc $rc"

@@ -168,3 +168,42 @@ TEST(FeatureTracker, ResetAndSizeChangeStartAnew) {
   EXPECT_TRUE(std::all_of(t3.begin(), t3.end(),
                           [](const Track &t) { return t.status == TrackStatus::New; }));
 }
+
+TEST(FeatureTracker, ModelPointsAreFollowedByRowAndNeverAdded) {
+  synth::SceneParams sp = synth::default_scene(synth::SceneKind::Pan, 320, 240);
+  sp.pan_velocity_px_s = {60, 30};
+  synth::SceneRenderer scene(sp);
+  FeatureTracker tracker;
+  // Model points where the texture has corners (as a model file's would be).
+  cv::Mat first;
+  scene.render_gray(0, first);
+  std::vector<cv::Point2f> model;
+  haptic::ShiTomasiDetector det;
+  haptic::ShiTomasiParams dp;
+  dp.max_corners = 6;
+  dp.min_distance_px = 40;
+  det.detect(first, cv::Rect(40, 40, 200, 120), dp, {}, model);
+  ASSERT_EQ(model.size(), 6u);
+  tracker.set_model_points(model);
+  ASSERT_TRUE(tracker.model_mode());
+  cv::Mat frame;
+  for (int i = 0; i < 10; ++i) {
+    scene.render_gray(i, frame);
+    const auto &tracks = tracker.process(frame, cv::Rect(0, 0, 320, 240), {});
+    ASSERT_EQ(tracks.size(), model.size()) << "frame " << i;
+    for (size_t k = 0; k < tracks.size(); ++k) {
+      EXPECT_EQ(tracks[k].id, k);
+      if (i == 0) {
+        EXPECT_EQ(tracks[k].status, TrackStatus::New);
+        EXPECT_EQ(tracks[k].cur_px, model[k]);
+      } else {
+        ASSERT_EQ(tracks[k].status, TrackStatus::Tracked);
+        EXPECT_NEAR(tracks[k].cur_px.x, model[k].x + 2.0f * i, 0.1f);  // 60 px/s at 30 fps
+        EXPECT_NEAR(tracks[k].cur_px.y, model[k].y + 1.0f * i, 0.1f);
+      }
+    }
+  }
+  EXPECT_EQ(tracker.detections(), 0u);
+  tracker.set_model_points({});
+  EXPECT_FALSE(tracker.model_mode());
+}
