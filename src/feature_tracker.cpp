@@ -43,9 +43,21 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
   detected_last_ = false;
   const int win = std::max(5, p.win_size_px | 1);
   // The pyramid covers the region plus one window, so features near its edge
-  // can still be followed out of it.
-  const cv::Rect crop(roi_.x - win, roi_.y - win, roi_.width + 2 * win, roi_.height + 2 * win);
-  const cv::Rect cur_crop = crop & frame;
+  // can still be followed out of it. Its size is rounded up to a step and it
+  // is shifted (not clipped) to stay inside the frame: a region that moves,
+  // or changes size a little, keeps the same pyramid size and its tracks (LK
+  // gets the offset between the two crops as its initial flow).
+  constexpr int kCropStep = 32;  // px
+  auto fit = [](int want, int limit) {
+    return std::min(limit, (want + kCropStep - 1) / kCropStep * kCropStep);
+  };
+  const cv::Size crop_size(fit(roi_.width + 2 * win, frame.width),
+                           fit(roi_.height + 2 * win, frame.height));
+  const int x0 =
+      std::clamp(roi_.x + roi_.width / 2 - crop_size.width / 2, 0, frame.width - crop_size.width);
+  const int y0 = std::clamp(roi_.y + roi_.height / 2 - crop_size.height / 2, 0,
+                            frame.height - crop_size.height);
+  const cv::Rect cur_crop(x0, y0, crop_size.width, crop_size.height);
   if (roi_.width < win || roi_.height < win || cur_crop.width < 2 * win ||
       cur_crop.height < 2 * win) {
     reset();  // too small to track anything: no tracks, start over when it grows

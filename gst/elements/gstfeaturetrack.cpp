@@ -16,6 +16,19 @@
  * the live ones, so ids are stable. Flush, seek, discont and caps changes
  * start the tracks anew.
  *
+ * The active 3DOF mode (thesis 3.2) takes the region from the user:
+ * roi-mode=pointer from the haptic-pointer events spidarsink sends upstream
+ * (centre by eq. (8a)/(8b) with the device workspace; side = roi-size ·
+ * (1 + 2z/Z), Z the workspace depth, clamped to [0.02, 1]: pulling the grip
+ * toward you widens it, pushing it away narrows it); roi-mode=navigation
+ * from the mouse on the video window (wheel for size). Put featuretrack
+ * before the tee so that both kinds of event reach it. roi-mode=lock, the
+ * thesis's proposed fix for object-rich scenes (5.2), picks the region once
+ * (roi-x/roi-y, a click, or the pointer when locked is set) and then moves
+ * it with the object's own tracked motion; it lets go when the object is
+ * lost (a warning) or when locked is set FALSE. Until the user points, the
+ * roi-x/roi-y square is used.
+ *
  * With model-file set (6DOF, thesis 3.3), it follows exactly the file's
  * image_points, the model points as seen in the first frame, with track id =
  * row of the file, and detects nothing; points that cannot be followed are
@@ -31,12 +44,15 @@
 #include "gstfeaturetrack.h"
 
 #include <gst/haptic/hapticmeta.h>
+#include <gst/video/navigation.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "feature_tracker.h"
 #include "frame_interval.h"
+#include "pointer_region.h"
 #include "pose/pose_estimator.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_feature_track_debug);
@@ -55,6 +71,7 @@ enum {
   PROP_ROI_Y,
   PROP_ROI_SIZE,
   PROP_MODEL_FILE,
+  PROP_LOCKED,
 };
 
 #define DEFAULT_MAX_FEATURES 200
@@ -72,9 +89,11 @@ enum {
  * the element keeps only what maps buffers onto it. */
 struct FeatureTrackState {
   haptic::FeatureTracker tracker;
+  haptic::RegionLock lock;
   cv::Mat packed_luma;  // luma of packed 4:2:2 formats, kept between frames
   int64_t prev_pts_ns = haptic::kNoTimeNs;
-  bool have_prev = false;  // a previous frame exists for Δt
+  bool have_prev = false;      // a previous frame exists for Δt
+  bool lock_released = false;  // lock mode: let go (lost or asked), wait for a new pick
   bool warned_no_features = false;
   haptic::IntervalSource last_source = haptic::IntervalSource::Pts;
 };
@@ -92,6 +111,14 @@ struct _GstFeatureTrack {
   GstFeatureTrackRoiMode roi_mode;
   gdouble roi_x, roi_y, roi_size;
   gchar *model_file;
+
+  /* Where the user points (pointer and navigation events arrive on other
+   * threads): centre in px of the current caps, side as a fraction. Under
+   * the object lock. */
+  gboolean have_pointer;
+  gdouble pointer_x_px, pointer_y_px, pointer_side;
+  gboolean lock_requested; /* lock mode: (re-)engage at the pick on the next frame */
+  gboolean locked;         /* lock mode: the region follows its object */
 
   FeatureTrackState *state; /* streaming thread only */
 };
@@ -112,6 +139,16 @@ static GType gst_feature_track_roi_mode_get_type(void) {
       {GST_FEATURE_TRACK_ROI_FULL, "Whole frame (2DOF passive, thesis 3.1)", "full"},
       {GST_FEATURE_TRACK_ROI_FIXED, "Fixed square from roi-x, roi-y, roi-size (thesis 3.2)",
        "fixed"},
+      {GST_FEATURE_TRACK_ROI_POINTER,
+       "Square around the haptic pointer (haptic-pointer events from spidarsink), its size from "
+       "the pointer's depth (thesis 3.2.1, eq. (8a)/(8b))",
+       "pointer"},
+      {GST_FEATURE_TRACK_ROI_NAVIGATION,
+       "Square around the mouse on the video window (navigation events), wheel for size",
+       "navigation"},
+      {GST_FEATURE_TRACK_ROI_LOCK,
+       "Picked once (roi-x/roi-y, a click or the pointer), then follows the object (thesis 5.2)",
+       "lock"},
       {0, nullptr, nullptr}};
   if (g_once_init_enter(&id))
     g_once_init_leave(&id, g_enum_register_static("GstFeatureTrackRoiMode", values));
@@ -121,6 +158,8 @@ static GType gst_feature_track_roi_mode_get_type(void) {
 static void reset_tracking(GstFeatureTrack *self, const char *why) {
   GST_DEBUG_OBJECT(self, "tracks start anew: %s", why);
   self->state->tracker.reset();
+  self->state->lock.release();
+  self->state->lock_released = false;
   self->state->prev_pts_ns = haptic::kNoTimeNs;
   self->state->have_prev = false;
 }
@@ -163,6 +202,10 @@ static void gst_feature_track_set_property(GObject *object, guint prop_id, const
     case PROP_MODEL_FILE:
       g_free(self->model_file);
       self->model_file = g_value_dup_string(value);
+      break;
+    case PROP_LOCKED:
+      self->locked = g_value_get_boolean(value);
+      self->lock_requested = self->locked;
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -209,6 +252,9 @@ static void gst_feature_track_get_property(GObject *object, guint prop_id, GValu
     case PROP_MODEL_FILE:
       g_value_set_string(value, self->model_file);
       break;
+    case PROP_LOCKED:
+      g_value_set_boolean(value, self->locked);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -254,6 +300,11 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
   roi_x = self->roi_x;
   roi_y = self->roi_y;
   roi_size = self->roi_size;
+  const bool have_pointer = self->have_pointer;
+  const cv::Point2d pointer_px(self->pointer_x_px, self->pointer_y_px);
+  const double pointer_side = self->pointer_side;
+  const bool lock_requested = self->lock_requested;
+  self->lock_requested = FALSE;
   GST_OBJECT_UNLOCK(self);
 
   if (GST_BUFFER_FLAG_IS_SET(buf, GST_BUFFER_FLAG_DISCONT) && st->have_prev)
@@ -287,10 +338,45 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
   GstFlowReturn ret = GST_FLOW_OK;
   try {
     cv::Mat luma = luma_of(self, &frame);
-    cv::Rect roi(0, 0, luma.cols, luma.rows);
-    if (roi_mode == GST_FEATURE_TRACK_ROI_FIXED)
-      roi = haptic::square_roi(luma.size(), roi_x, roi_y, roi_size);
+    const cv::Size size = luma.size();
+    cv::Rect roi(0, 0, size.width, size.height);
+    const cv::Point2d pick_px =
+        have_pointer ? pointer_px : cv::Point2d(roi_x * size.width, roi_y * size.height);
+    switch (roi_mode) {
+      case GST_FEATURE_TRACK_ROI_FULL:
+        break;
+      case GST_FEATURE_TRACK_ROI_FIXED:
+        roi = haptic::square_roi(size, roi_x, roi_y, roi_size);
+        break;
+      case GST_FEATURE_TRACK_ROI_POINTER:
+      case GST_FEATURE_TRACK_ROI_NAVIGATION:
+        // Until the user points, the roi-x/roi-y square.
+        roi = haptic::square_roi(size, pick_px.x / size.width, pick_px.y / size.height,
+                                 have_pointer ? pointer_side : roi_size);
+        break;
+      case GST_FEATURE_TRACK_ROI_LOCK:
+        if (lock_requested || (!st->lock.engaged() && !st->lock_released)) {
+          st->lock.engage(pick_px);
+          st->lock_released = false;
+          st->tracker.reset();  // features of the picked object only
+          GST_DEBUG_OBJECT(self, "region locked at (%.0f, %.0f) px", pick_px.x, pick_px.y);
+        }
+        roi = haptic::square_roi(size, st->lock.centre_px().x / size.width,
+                                 st->lock.centre_px().y / size.height, roi_size);
+        break;
+    }
     const std::vector<haptic::Track> &tracks = st->tracker.process(luma, roi, params);
+    if (roi_mode == GST_FEATURE_TRACK_ROI_LOCK && st->lock.engaged() &&
+        !st->lock.follow(tracks, roi, size)) {
+      st->lock_released = true;
+      GST_OBJECT_LOCK(self);
+      self->locked = FALSE;
+      GST_OBJECT_UNLOCK(self);
+      GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                          ("Lost the locked object: the region stays where it was; click or set "
+                           "locked=true to pick again."),
+                          ("no feature followed inside the region for 5 frames"));
+    }
 
     // Δt for eq. (1)/(9): from the PTS, with the fallbacks of frame_interval().
     haptic::FrameInterval dt{0, haptic::IntervalSource::None};
@@ -373,6 +459,80 @@ static gboolean gst_feature_track_sink_event(GstBaseTransform *trans, GstEvent *
       break;
   }
   return GST_BASE_TRANSFORM_CLASS(gst_feature_track_parent_class)->sink_event(trans, event);
+}
+
+/* The pointer arrives upstream: haptic-pointer events from spidarsink, and
+ * navigation events from a video sink (coordinates already in this
+ * element's video space). Events at 1 kHz are coalesced: only the latest
+ * position is kept, and read once per frame. */
+static gboolean gst_feature_track_src_event(GstBaseTransform *trans, GstEvent *event) {
+  GstFeatureTrack *self = GST_FEATURE_TRACK(trans);
+  GstVideoFilter *filter = GST_VIDEO_FILTER(trans);
+  const int w = GST_VIDEO_INFO_WIDTH(&filter->in_info), h = GST_VIDEO_INFO_HEIGHT(&filter->in_info);
+  GST_OBJECT_LOCK(self);
+  const GstFeatureTrackRoiMode mode = self->roi_mode;
+  const double base = self->roi_size;
+  GST_OBJECT_UNLOCK(self);
+  GstHapticPointer p;
+  if (GST_EVENT_TYPE(event) == GST_EVENT_CUSTOM_UPSTREAM &&
+      gst_event_has_name(event, GST_HAPTIC_POINTER_EVENT_NAME)) {
+    if (!gst_haptic_pointer_event_parse(event, &p)) {
+      GST_DEBUG_OBJECT(self, "haptic-pointer event with missing or non-finite fields: ignored");
+    } else if ((mode == GST_FEATURE_TRACK_ROI_POINTER || mode == GST_FEATURE_TRACK_ROI_LOCK) &&
+               w > 0 && h > 0) {
+      const cv::Point2d c = haptic::pointer_to_image(cv::Vec3d(p.position), cv::Vec3d(p.workspace),
+                                                     cv::Size(w, h));  // eq. (8a)/(8b)
+      GST_OBJECT_LOCK(self);
+      self->have_pointer = TRUE;
+      self->pointer_x_px = c.x;
+      self->pointer_y_px = c.y;
+      self->pointer_side = haptic::pointer_side_fraction(p.position[2], p.workspace[2], base);
+      GST_OBJECT_UNLOCK(self);
+    }
+    gst_event_unref(event);  // ours: it goes no further upstream
+    return TRUE;
+  }
+  if (GST_EVENT_TYPE(event) == GST_EVENT_NAVIGATION &&
+      (mode == GST_FEATURE_TRACK_ROI_NAVIGATION || mode == GST_FEATURE_TRACK_ROI_LOCK)) {
+    gdouble x = 0, y = 0, dx = 0, dy = 0;
+    gint button = 0;
+    switch (gst_navigation_event_get_type(event)) {
+      case GST_NAVIGATION_EVENT_MOUSE_MOVE:
+        if (gst_navigation_event_parse_mouse_move_event(event, &x, &y) &&
+            mode == GST_FEATURE_TRACK_ROI_NAVIGATION) {
+          GST_OBJECT_LOCK(self);
+          if (!self->have_pointer) self->pointer_side = base;
+          self->have_pointer = TRUE;
+          self->pointer_x_px = x;
+          self->pointer_y_px = y;
+          GST_OBJECT_UNLOCK(self);
+        }
+        break;
+      case GST_NAVIGATION_EVENT_MOUSE_SCROLL:
+        if (gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy)) {
+          GST_OBJECT_LOCK(self);
+          if (!self->have_pointer) self->pointer_side = base;
+          // Wheel up (away from the user) narrows, like pushing the grip to −z.
+          self->pointer_side = std::clamp(self->pointer_side * std::pow(1.1, -dy), 0.02, 1.0);
+          GST_OBJECT_UNLOCK(self);
+        }
+        break;
+      case GST_NAVIGATION_EVENT_MOUSE_BUTTON_PRESS:
+        if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y)) {
+          GST_OBJECT_LOCK(self);
+          self->have_pointer = TRUE;
+          self->pointer_x_px = x;
+          self->pointer_y_px = y;
+          if (!self->pointer_side) self->pointer_side = base;
+          if (mode == GST_FEATURE_TRACK_ROI_LOCK) self->lock_requested = self->locked = TRUE;
+          GST_OBJECT_UNLOCK(self);
+        }
+        break;
+      default:
+        break;
+    }
+  }
+  return GST_BASE_TRANSFORM_CLASS(gst_feature_track_parent_class)->src_event(trans, event);
 }
 
 static gboolean gst_feature_track_start(GstBaseTransform *trans) {
@@ -476,6 +636,13 @@ static void gst_feature_track_class_init(GstFeatureTrackClass *klass) {
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                    GST_PARAM_MUTABLE_READY)));
 
+  g_object_class_install_property(
+      gobject_class, PROP_LOCKED,
+      g_param_spec_boolean("locked", "Locked",
+                           "roi-mode=lock: TRUE while the region follows its object; set TRUE to "
+                           "pick again at the pointer (or roi-x/roi-y), FALSE to let go",
+                           TRUE, flags));
+
   gst_element_class_set_static_metadata(
       element_class, "Feature tracker", "Filter/Analyzer/Video",
       "Shi-Tomasi features tracked by pyramidal Lucas-Kanade; attaches GstHapticTracksMeta",
@@ -487,6 +654,7 @@ static void gst_feature_track_class_init(GstFeatureTrackClass *klass) {
   trans_class->transform_ip = gst_feature_track_transform_ip;
   trans_class->transform_ip_on_passthrough = FALSE;
   trans_class->sink_event = gst_feature_track_sink_event;
+  trans_class->src_event = gst_feature_track_src_event;
   trans_class->start = gst_feature_track_start;
   filter_class->set_info = gst_feature_track_set_info;
 
@@ -507,5 +675,10 @@ static void gst_feature_track_init(GstFeatureTrack *self) {
   self->roi_y = DEFAULT_ROI_Y;
   self->roi_size = DEFAULT_ROI_SIZE;
   self->model_file = nullptr;
+  self->have_pointer = FALSE;
+  self->pointer_x_px = self->pointer_y_px = 0.0;
+  self->pointer_side = DEFAULT_ROI_SIZE;
+  self->lock_requested = FALSE;
+  self->locked = TRUE;
   self->state = new FeatureTrackState();
 }
