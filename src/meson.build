@@ -27,3 +27,4 @@ haptic_core_dep = declare_dependency(
 subdir('spidar')   # defines haptic_spidar_dep
 subdir('synth')    # defines haptic_synth_dep
 subdir('pose')    # defines haptic_pose_dep
+subdir('overlay')  # defines haptic_overlay_dep

@@ -4,6 +4,7 @@
 #include "gstfeaturetrack.h"
 #include "gstflowvelocity.h"
 #include "gstgaincontrol.h"
+#include "gsthapticoverlay.h"
 #include "gstpositpose.h"
 #include "gstspidarsink.h"
 
@@ -12,6 +13,7 @@ static gboolean plugin_init(GstPlugin *plugin) {
   ok |= GST_ELEMENT_REGISTER(featuretrack, plugin);
   ok |= GST_ELEMENT_REGISTER(flowvelocity, plugin);
   ok |= GST_ELEMENT_REGISTER(gaincontrol, plugin);
+  ok |= GST_ELEMENT_REGISTER(hapticoverlay, plugin);
   ok |= GST_ELEMENT_REGISTER(spidarsink, plugin);
   ok |= GST_ELEMENT_REGISTER(positpose, plugin);
   return ok;
