@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
@@ -25,6 +26,7 @@
 
 #include "feature_tracker.h"
 #include "flow_velocity.h"
+#include "synth/scene.h"
 
 namespace {
 
@@ -97,28 +99,31 @@ std::vector<cv::Mat> decode_gray(const std::string &file) {
   return frames;
 }
 
-Sample run_ours(const std::vector<cv::Mat> &frames) {
+Sample run_ours(const std::vector<cv::Mat> &frames, cv::Rect roi = cv::Rect()) {
   haptic::FeatureTracker tracker;
   haptic::FlowVelocity fv;
   haptic::TrackerParams params;
   std::vector<haptic::MotionSample> samples;
   samples.reserve(1024);
-  const cv::Rect full(0, 0, frames[0].cols, frames[0].rows);
+  const cv::Rect full = roi.empty() ? cv::Rect(0, 0, frames[0].cols, frames[0].rows) : roi;
   double sink = 0;
   auto step = [&](const cv::Mat &f) {
     const auto &tracks = tracker.process(f, full, params);
     samples.clear();
     for (const auto &t : tracks)
       if (t.status == haptic::TrackStatus::Tracked) samples.push_back({t.prev_px, t.cur_px});
-    sink += fv.estimate(samples, 33'333'333, 0.25, haptic::VelocityEstimator::Mean)
-                .velocity_px_s[0];
+    sink +=
+        fv.estimate(samples, 33'333'333, 0.25, haptic::VelocityEstimator::Mean).velocity_px_s[0];
   };
-  step(frames[0]);  // first frame sizes the buffers, as a pipeline's first frame does
+  // The first two frames size the buffers (two pyramids: previous and
+  // current), as a pipeline's first frames do.
+  step(frames[0]);
+  step(frames[1]);
   const long f0 = minor_faults();
   const auto t0 = Clock::now();
-  for (size_t i = 1; i < frames.size(); ++i) step(frames[i]);
+  for (size_t i = 2; i < frames.size(); ++i) step(frames[i]);
   const auto t1 = Clock::now();
-  const double n = static_cast<double>(frames.size() - 1);
+  const double n = static_cast<double>(frames.size() - 2);
   if (sink == 12345.678) std::puts("");  // keep the work observable
   return {std::chrono::duration<double, std::milli>(t1 - t0).count() / n,
           static_cast<double>(minor_faults() - f0) / n};
@@ -193,6 +198,70 @@ int main(int argc, char **argv) {
                 o.ms_per_frame, o.faults_per_frame, "1.00");
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "naive GFTT+LK every frame, 1 thread",
                 nv.ms_per_frame, nv.faults_per_frame, nv.ms_per_frame / o.ms_per_frame);
+  }
+  // 3DOF: a square region of 20 % of the frame's area against the full
+  // frame, 1280×720, one thread.
+  {
+    const std::string file = dir + "/pan-1280x720.webm";
+    const std::vector<cv::Mat> gray = decode_gray(file);
+    const int side = static_cast<int>(std::sqrt(0.2 * 1280 * 720));
+    const cv::Rect region((1280 - side) / 2, (720 - side) / 2, side, side);
+    std::vector<Sample> full, part;
+    cv::setNumThreads(1);
+    for (int r = 0; r < repeats; ++r) {
+      full.push_back(run_ours(gray));
+      part.push_back(run_ours(gray, region));
+    }
+    cv::setNumThreads(-1);
+    const Sample f = median(full), p = median(part);
+    std::printf("%-9s %-34s %9.2f %12.2f %9s\n", "1280x720", "full frame, 1 thread", f.ms_per_frame,
+                f.faults_per_frame, "1.00");
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", "1280x720", "20 % region (429 px square)",
+                p.ms_per_frame, p.faults_per_frame, p.ms_per_frame / f.ms_per_frame);
+  }
+  // 3DOF accuracy: the selected object's velocity with the other object and
+  // the background present, the region following the object (as a user
+  // keeps pointing at it) against the full frame; rendered frames, 1280×720.
+  {
+    namespace synth = haptic::synth;
+    const synth::SceneParams sp = synth::default_objects_scene(1280, 720);
+    synth::SceneRenderer scene(sp);
+    haptic::FeatureTracker full_tracker, region_tracker;
+    haptic::FlowVelocity fv;
+    haptic::TrackerParams params;
+    std::vector<haptic::MotionSample> samples;
+    std::vector<double> err_full, err_region;
+    cv::Mat frame;
+    auto velocity = [&](const std::vector<haptic::Track> &tracks, int64_t dt_ns) {
+      samples.clear();
+      for (const auto &t : tracks)
+        if (t.status == haptic::TrackStatus::Tracked) samples.push_back({t.prev_px, t.cur_px});
+      return fv.estimate(samples, dt_ns, 0.25, haptic::VelocityEstimator::Mean).velocity_px_s;
+    };
+    for (int i = 0; i < sp.n_frames; ++i) {
+      scene.render_gray(i, frame);
+      const synth::ObjectTruth truth = scene.truth(i).objects[1];
+      const cv::Point2d c(truth.box_px.x + truth.box_px.width / 2,
+                          truth.box_px.y + truth.box_px.height / 2);
+      const cv::Rect roi = haptic::square_roi(frame.size(), c.x / 1280, c.y / 720, 0.2);
+      const int64_t dt = i > 0 ? scene.pts_ns(i) - scene.pts_ns(i - 1) : 0;
+      const cv::Vec2d vf =
+          velocity(full_tracker.process(frame, cv::Rect(0, 0, 1280, 720), params), dt);
+      const cv::Vec2d vr = velocity(region_tracker.process(frame, roi, params), dt);
+      if (i < 2) continue;
+      const double speed = cv::norm(truth.velocity_px_s);
+      err_full.push_back(cv::norm(vf - truth.velocity_px_s) / speed);
+      err_region.push_back(cv::norm(vr - truth.velocity_px_s) / speed);
+    }
+    auto pct = [](std::vector<double> v, double q) {
+      std::sort(v.begin(), v.end());
+      return v[static_cast<size_t>(q * (v.size() - 1))];
+    };
+    std::printf(
+        "\nselected object's velocity error (relative), two objects + background, 1280x720:\n");
+    std::printf("  full frame: median %.3f p95 %.3f\n", pct(err_full, 0.5), pct(err_full, 0.95));
+    std::printf("  region on the object (side 0.2): median %.3f p95 %.3f\n", pct(err_region, 0.5),
+                pct(err_region, 0.95));
   }
   const std::string cleanup = "rm -rf " + dir;
   return std::system(cleanup.c_str()) == 0 ? 0 : 1;
