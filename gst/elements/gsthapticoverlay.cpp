@@ -26,9 +26,15 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 filesrc location=objects.webm ! decodebin ! featuretrack \
- *     ! flowvelocity ! gaincontrol ! hapticoverlay force-scale=80 \
- *     ! videoconvert ! autovideosink
+ * gst-launch-1.0 videotestsrc pattern=ball ! featuretrack ! flowvelocity \
+ *     ! gaincontrol ! hapticoverlay track-scale=4 ! videoconvert ! autovideosink
+ * ]|
+ * A 3DOF region chain on a file, every frame as a picture:
+ * |[
+ * gst-launch-1.0 filesrc location=objects.webm ! decodebin \
+ *     ! featuretrack roi-mode=fixed roi-x=0.3 roi-y=0.3 roi-size=0.4 \
+ *     ! flowvelocity ! gaincontrol ! hapticoverlay track-scale=4 force-scale=80 \
+ *     ! videoconvert ! pngenc ! multifilesink location=overlay-%03d.png
  * ]|
  */
 #include "gsthapticoverlay.h"

@@ -69,13 +69,16 @@ OverlayTarget overlay_target_packed(const cv::Mat &view, int r, int g, int b) {
 namespace {
 
 // An sRGB colour; `light` says what it becomes on a luma-only frame
-// (white or black), where colours would be just shades of grey.
+// (white or black), where colours would be just shades of grey. An outline
+// lies under a stroke of its own width + 2 and is drawn aliased: smooth
+// edges there would not show and cost three times as much.
 struct Colour {
   double r, g, b;
   bool light;
+  bool outline = false;
 };
 
-constexpr Colour kShadow{0, 0, 0, false};
+constexpr Colour kShadow{0, 0, 0, false, true};
 constexpr Colour kPanel{16, 16, 16, false};
 constexpr Colour kText{255, 255, 255, true};
 constexpr Colour kTracked{60, 255, 60, true};
@@ -119,7 +122,7 @@ class Painter {
     for (int i = 0; i < target_.n_planes; ++i) {
       const OverlayPlane &p = target_.planes[i];
       cv::Mat img = p.view;
-      cv::line(img, fixed(a, p), fixed(b, p), value(p, c), thickness(width_px, p), line_type(p),
+      cv::line(img, fixed(a, p), fixed(b, p), value(p, c), thickness(width_px, p), line_type(p, c),
                kShift);
     }
   }
@@ -131,7 +134,7 @@ class Painter {
       const OverlayPlane &p = target_.planes[i];
       cv::Mat img = p.view;
       cv::arrowedLine(img, fixed(a, p), fixed(b, p), value(p, c), thickness(width_px, p),
-                      line_type(p), kShift, tip);
+                      line_type(p, c), kShift, tip);
     }
   }
 
@@ -154,7 +157,7 @@ class Painter {
       cv::Mat img = p.view;
       const int r = std::max(1, cvRound(radius_px * p.scale[0] * kOne));
       cv::circle(img, fixed(centre, p), r, value(p, c),
-                 width_px < 0 ? cv::FILLED : thickness(width_px, p), line_type(p), kShift);
+                 width_px < 0 ? cv::FILLED : thickness(width_px, p), line_type(p, c), kShift);
     }
   }
 
@@ -166,7 +169,7 @@ class Painter {
       const OverlayPlane &p = target_.planes[i];
       if (p.scale[0] != 1.0 || p.scale[1] != 1.0 || !holds_luma_or_colour(p)) continue;
       cv::Mat img = p.view;
-      cv::putText(img, s, org, kFont, font_scale, value(p, c), thickness_px, line_type(p));
+      cv::putText(img, s, org, kFont, font_scale, value(p, c), thickness_px, line_type(p, c));
     }
   }
 
@@ -185,10 +188,12 @@ class Painter {
                      cvRound(((q.y + 0.5) * p.scale[1] - 0.5) * kOne));
   }
 
-  // OpenCV's anti-aliasing knows 1, 3 and 4 channels; a 2-channel plane
-  // (NV12 chroma) is drawn aliased.
-  static int line_type(const OverlayPlane &p) {
-    return p.view.channels() == 2 ? cv::LINE_8 : cv::LINE_AA;
+  // Smooth edges on the full-resolution planes only: on subsampled chroma
+  // they would not show, and OpenCV's anti-aliasing does not know the
+  // 2-channel planes of NV12 anyway.
+  static int line_type(const OverlayPlane &p, const Colour &c) {
+    const bool full = p.scale[0] == 1.0 && p.scale[1] == 1.0;
+    return full && !c.outline && p.view.channels() != 2 ? cv::LINE_AA : cv::LINE_8;
   }
 
   static int thickness(double width_px, const OverlayPlane &p) {

@@ -153,14 +153,14 @@ TEST_P(OverlayFormats, TrackArrowAndRegionDrawnNothingElse) {
   gst_harness_teardown(hh);
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, OverlayFormats,
-                         ::testing::Values(GST_VIDEO_FORMAT_GRAY8, GST_VIDEO_FORMAT_I420,
-                                           GST_VIDEO_FORMAT_NV12, GST_VIDEO_FORMAT_BGRx,
-                                           GST_VIDEO_FORMAT_RGBx, GST_VIDEO_FORMAT_RGB,
-                                           GST_VIDEO_FORMAT_BGR),
-                         [](const auto &info) {
-                           return std::string(gst_video_format_to_string(info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Formats, OverlayFormats,
+    ::testing::Values(GST_VIDEO_FORMAT_GRAY8, GST_VIDEO_FORMAT_I420, GST_VIDEO_FORMAT_YV12,
+                      GST_VIDEO_FORMAT_Y42B, GST_VIDEO_FORMAT_Y444, GST_VIDEO_FORMAT_NV12,
+                      GST_VIDEO_FORMAT_NV21, GST_VIDEO_FORMAT_BGRx, GST_VIDEO_FORMAT_RGBx,
+                      GST_VIDEO_FORMAT_xRGB, GST_VIDEO_FORMAT_ABGR, GST_VIDEO_FORMAT_RGB,
+                      GST_VIDEO_FORMAT_BGR),
+    [](const auto &info) { return std::string(gst_video_format_to_string(info.param)); });
 
 // I420 draws in colour: the region's yellow reaches the chroma planes
 // (U below neutral, V above), the chroma far from it stays neutral.
@@ -185,7 +185,8 @@ TEST(Overlay, I420ChromaCarriesColour) {
 
 // Packed colour in the right byte order: yellow is red and green, not blue.
 TEST(Overlay, PackedColourOrder) {
-  for (GstVideoFormat format : {GST_VIDEO_FORMAT_BGRx, GST_VIDEO_FORMAT_RGBx}) {
+  for (GstVideoFormat format : {GST_VIDEO_FORMAT_BGRx, GST_VIDEO_FORMAT_RGBx, GST_VIDEO_FORMAT_xRGB,
+                                GST_VIDEO_FORMAT_ABGR, GST_VIDEO_FORMAT_BGR}) {
     GstHarness *hh = overlay("draw-force=false draw-tracks=false", format);
     GstBuffer *in = uniform_buffer(format);
     add_tracks(in);
