@@ -1,6 +1,7 @@
 #!/bin/sh
-# The user-facing scripts and tools, headless: pipelines/2dof-passive.sh to a
-# CSV, hapticplay to a CSV, and the clear errors of both on bad input.
+# The user-facing scripts and tools, headless: pipelines/*.sh and hapticplay
+# (each scene) to CSVs, the chain dropped into playbin's video-filter, and the
+# clear errors of both on bad input.
 # usage: scripts_test.sh SOURCE_ROOT BUILD_ROOT
 set -eu
 src=$1 build=$2
@@ -10,7 +11,7 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-hapticgen -q --scene pan --frames 20 --velocity 100,0 -o "$dir/pan.webm"
+hapticgen -q --scene pan --size 320x240 --frames 20 --velocity 100,0 -o "$dir/pan.webm"
 
 bash "$src/pipelines/2dof-passive.sh" "$dir/pan.webm" --fast --device "record:$dir/a.csv" \
   >"$dir/a.log" 2>&1 || { cat "$dir/a.log"; fail "2dof-passive.sh failed"; }
@@ -22,11 +23,87 @@ hapticplay "$dir/pan.webm" --fast --law linear --device "record:$dir/b.csv" >"$d
 grep -q "20 frames rendered" "$dir/b.log" || { cat "$dir/b.log"; fail "hapticplay: no summary"; }
 tail -n 1 "$dir/b.csv" | awk -F, '{ exit !($2 > 1.9 && $2 <= 2.0) }' || fail "hapticplay linear: fx should be near fmax"
 
-hapticgen -q --scene cube --frames 15 -o "$dir/cube.webm" --model "$dir/cube.yml"
+hapticgen -q --scene cube --size 320x240 --frames 15 -o "$dir/cube.webm" --model "$dir/cube.yml"
 bash "$src/pipelines/6dof-cube.sh" "$dir/cube.webm" "$dir/cube.yml" --fast --device "record:$dir/g.csv" \
   >"$dir/g.log" 2>&1 || { cat "$dir/g.log"; fail "6dof-cube.sh failed"; }
 [ "$(wc -l <"$dir/g.csv")" -eq 16 ] || fail "6dof-cube.sh: expected 15 rows"
 tail -n 1 "$dir/g.csv" | awk -F, '{ exit !($5 != 0 && $2 > 0) }' || fail "6dof-cube.sh: no torque or wrong force"
+
+# rows CSV: header plus one row per frame.
+rows() { [ "$(wc -l <"$1")" -eq $(($2 + 1)) ] || fail "$1: expected $2 rows, got $(($(wc -l <"$1") - 1))"; }
+# mean_fx CSV: mean fx over the frames after the first two (no motion yet).
+mean_fx() { awk -F, 'NR > 3 { s += $2; n++ } END { printf "%.3f", n ? s / n : 0 }' "$1"; }
+
+# hapticplay builds only what each scene needs.
+hapticplay "$dir/pan.webm" --print-pipeline >"$dir/p2.txt"
+grep -q "flowvelocity" "$dir/p2.txt" && ! grep -q "posit-pose\|roi-mode" "$dir/p2.txt" ||
+  fail "2dof pipeline: $(cat "$dir/p2.txt")"
+hapticplay "$dir/pan.webm" --scene 3dof --print-pipeline 2>/dev/null >"$dir/p3.txt"
+grep -q "featuretrack roi-mode=" "$dir/p3.txt" && ! grep -q "posit-pose" "$dir/p3.txt" ||
+  fail "3dof pipeline: $(cat "$dir/p3.txt")"
+hapticplay "$dir/cube.webm" --scene 6dof --model "$dir/cube.yml" --print-pipeline >"$dir/p6.txt"
+grep -q "posit-pose" "$dir/p6.txt" && ! grep -q "flowvelocity\|roi-mode" "$dir/p6.txt" ||
+  fail "6dof pipeline: $(cat "$dir/p6.txt")"
+
+# 3DOF: two objects moving opposite ways over a static background; a fixed
+# region on each feels that one (object 1 rightwards, object 2 leftwards).
+hapticgen -q --scene objects --size 320x240 --frames 20 --velocity 100,0 -o "$dir/obj.webm"
+hapticplay "$dir/obj.webm" --scene 3dof --fast --device "record:$dir/h1.csv" --roi 0.32,0.27,0.25 \
+  >"$dir/h1.log" 2>&1 || { cat "$dir/h1.log"; fail "hapticplay 3dof failed"; }
+rows "$dir/h1.csv" 20
+fx=$(mean_fx "$dir/h1.csv")
+awk -v f="$fx" 'BEGIN { exit !(f > 0.5 && f < 2.0) }' || fail "hapticplay 3dof object 1: fx $fx, want rightwards"
+hapticplay "$dir/obj.webm" --scene 3dof --fast --device "record:$dir/h2.csv" --roi 0.62,0.7,0.25 \
+  >"$dir/h2.log" 2>&1 || { cat "$dir/h2.log"; fail "hapticplay 3dof failed"; }
+fx=$(mean_fx "$dir/h2.csv")
+awk -v f="$fx" 'BEGIN { exit !(f < -0.5 && f > -2.0) }' || fail "hapticplay 3dof object 2: fx $fx, want leftwards"
+# With the simulated device the region comes from its grip (roi-mode=pointer;
+# a fixed region where this featuretrack does not have it yet).
+hapticplay "$dir/obj.webm" --scene 3dof --fast --device sim --record "$dir/h3.csv" \
+  >"$dir/h3.log" 2>&1 || { cat "$dir/h3.log"; fail "hapticplay 3dof sim failed"; }
+rows "$dir/h3.csv" 20
+bash "$src/pipelines/3dof-active.sh" "$dir/obj.webm" --fast --device "record:$dir/h4.csv" --roi 0.32,0.27,0.25 \
+  >"$dir/h4.log" 2>&1 || { cat "$dir/h4.log"; fail "3dof-active.sh failed"; }
+rows "$dir/h4.csv" 20
+fx=$(mean_fx "$dir/h4.csv")
+awk -v f="$fx" 'BEGIN { exit !(f > 0.5) }' || fail "3dof-active.sh object 1: fx $fx, want rightwards"
+
+# 6DOF: force and torque.
+hapticplay "$dir/cube.webm" --scene 6dof --model "$dir/cube.yml" --fast --device "record:$dir/k.csv" \
+  >"$dir/k.log" 2>&1 || { cat "$dir/k.log"; fail "hapticplay 6dof failed"; }
+rows "$dir/k.csv" 15
+grep -q "|T| max" "$dir/k.log" || { cat "$dir/k.log"; fail "hapticplay 6dof: no torque in the summary"; }
+tail -n 1 "$dir/k.csv" | awk -F, '{ exit !(($5 != 0 || $6 != 0 || $7 != 0) && $2 > 0) }' ||
+  fail "hapticplay 6dof: no torque or wrong force"
+
+# --overlay: drawn when the element is there, a clear refusal when not.
+if gst-inspect-1.0 hapticoverlay >/dev/null 2>&1; then
+  hapticplay "$dir/obj.webm" --scene 3dof --overlay --no-video --fast --device "record:$dir/o.csv" \
+    >"$dir/o.log" 2>&1 || { cat "$dir/o.log"; fail "hapticplay --overlay failed"; }
+  rows "$dir/o.csv" 20
+else
+  set +e
+  hapticplay "$dir/pan.webm" --overlay --fast >"$dir/o.log" 2>&1; rc=$?
+  set -e
+  [ $rc -eq 2 ] && grep -q "hapticoverlay" "$dir/o.log" || { cat "$dir/o.log"; fail "hapticplay --overlay without the element: rc $rc"; }
+fi
+
+# The drop-in: the chain as playbin's video-filter, played to EOS; the
+# description ends with the tee's video branch, the only unlinked src pad.
+timeout 60 gst-launch-1.0 playbin uri="file://$dir/pan.webm" video-sink=fakesink audio-sink=fakesink flags=video \
+  video-filter="featuretrack ! flowvelocity ! gaincontrol ! tee name=ht ht. ! queue ! spidarsink device=record location=$dir/pb.csv sync=false ht. ! queue" \
+  >"$dir/pb.log" 2>&1 || { cat "$dir/pb.log"; fail "playbin video-filter did not play to EOS"; }
+grep -q "Got EOS" "$dir/pb.log" || { cat "$dir/pb.log"; fail "playbin: no EOS"; }
+rows "$dir/pb.csv" 20
+fx=$(mean_fx "$dir/pb.csv")
+awk -v f="$fx" 'BEGIN { exit !(f > 0.5 && f < 2.0) }' || fail "playbin: fx $fx, want rightwards"
+# The same with spidarsink keeping time (sync=true, async=true): preroll must not stall.
+timeout 60 gst-launch-1.0 playbin uri="file://$dir/pan.webm" video-sink=fakesink audio-sink=fakesink flags=video \
+  video-filter="featuretrack ! flowvelocity ! gaincontrol ! tee name=ht ht. ! queue ! spidarsink device=sim ht. ! queue" \
+  >"$dir/pc.log" 2>&1 || { cat "$dir/pc.log"; fail "playbin with spidarsink device=sim sync=true stalled or failed"; }
+bash "$src/pipelines/playbin.sh" "$dir/pan.webm" --fast --device "record:$dir/pd.csv" >"$dir/pd.log" 2>&1 ||
+  { cat "$dir/pd.log"; fail "playbin.sh failed"; }
+rows "$dir/pd.csv" 20
 
 set +e
 hapticplay "$dir/missing.webm" >"$dir/c.log" 2>&1; rc=$?
@@ -38,4 +115,31 @@ hapticplay "$dir/bad.webm" --fast --no-video >"$dir/e.log" 2>&1; rc=$?
 [ $rc -eq 1 ] && grep -q "error" "$dir/e.log" || { cat "$dir/e.log"; fail "hapticplay corrupt file: rc $rc"; }
 bash "$src/pipelines/2dof-passive.sh" --law cubic >"$dir/f.log" 2>&1; rc=$?
 [ $rc -eq 2 ] || fail "2dof-passive.sh bad law: rc $rc"
+# expect_usage NAME MESSAGE COMMAND...: exit code 2 and MESSAGE on the output.
+expect_usage() {
+  name=$1 msg=$2
+  shift 2
+  "$@" >"$dir/u.log" 2>&1
+  rc=$?
+  [ $rc -eq 2 ] && grep -q -- "$msg" "$dir/u.log" || { cat "$dir/u.log"; fail "$name: rc $rc"; }
+}
+expect_usage "hapticplay unknown scene" "2dof, 3dof or 6dof" hapticplay "$dir/pan.webm" --scene 4dof
+expect_usage "hapticplay 6dof without model" "needs --model" hapticplay "$dir/cube.webm" --scene 6dof
+expect_usage "hapticplay missing model" "cannot read the model" \
+  hapticplay "$dir/cube.webm" --scene 6dof --model "$dir/missing.yml"
+expect_usage "hapticplay model for 2dof" "for --scene 6dof" hapticplay "$dir/pan.webm" --model "$dir/cube.yml"
+expect_usage "hapticplay roi for 2dof" "for --scene 3dof" hapticplay "$dir/pan.webm" --roi-mode fixed
+expect_usage "hapticplay bad roi-mode" "pointer, navigation, fixed or lock" \
+  hapticplay "$dir/obj.webm" --scene 3dof --roi-mode mouse
+expect_usage "hapticplay pointer without device" "no device" \
+  hapticplay "$dir/obj.webm" --scene 3dof --roi-mode pointer --device "record:$dir/x.csv"
+expect_usage "hapticplay navigation headless" "video window" \
+  hapticplay "$dir/obj.webm" --scene 3dof --roi-mode navigation
+expect_usage "hapticplay bad device" "sim, usb or record" hapticplay "$dir/pan.webm" --device falcon
+expect_usage "hapticplay bad roi" "X,Y" hapticplay "$dir/obj.webm" --scene 3dof --roi 0.5
+expect_usage "3dof-active.sh bad roi-mode" "pointer, navigation or fixed" \
+  bash "$src/pipelines/3dof-active.sh" "$dir/obj.webm" --roi-mode mouse
+expect_usage "playbin.sh missing file" "cannot read" bash "$src/pipelines/playbin.sh" "$dir/missing.webm"
+expect_usage "playbin.sh 6dof without model" "needs --model" \
+  bash "$src/pipelines/playbin.sh" "$dir/cube.webm" --scene 6dof
 echo "scripts: ok"
