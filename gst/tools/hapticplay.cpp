@@ -47,6 +47,8 @@ const char kUsage[] =
     "                       simulated SPIDAR-G (default), the SPIDAR-G on USB, or no\n"
     "                       device and the forces written to FILE.csv\n"
     "  --record FILE.csv    also write the forces to FILE.csv\n"
+    "  --sim-hand FILE.csv  sim: rows t_s,x_m,y_m,z_m move the simulated hand (and so the\n"
+    "                       grip, the pointer of --roi-mode pointer); default: at rest\n"
     "  --overlay            draw tracks, region and force on the video (hapticoverlay)\n"
     "  --no-video           do not show the video (default when there is no display)\n"
     "  --fast               do not wait for the clock: process as fast as possible\n"
@@ -82,6 +84,7 @@ struct Options {
   bool beta_given = false, taumax_given = false;
   std::string device = "sim";
   std::string record;
+  std::string sim_hand;
   bool video = true;
   bool overlay = false;
   bool fast = false;
@@ -182,6 +185,9 @@ Options parse_args(int argc, char **argv) {
       }
     } else if (a == "--record") {
       o.record = value();
+    } else if (a == "--sim-hand") {
+      o.sim_hand = value();
+      if (o.sim_hand.empty()) usage_error("--sim-hand needs a file name");
     } else if (a == "--overlay") {
       o.overlay = true;
     } else if (a == "--no-video") {
@@ -239,10 +245,13 @@ Options parse_args(int argc, char **argv) {
           "and there is none (no display, or --no-video)");
   }
   if (o.method.empty()) o.method = "posit";
+  if (!o.sim_hand.empty() && o.device != "sim")
+    usage_error("--sim-hand moves the simulated SPIDAR-G's hand: it wants --device sim");
 
   if (o.file.empty()) usage_error("which video? give a FILE");
   require_readable("", o.file);
   if (!o.model.empty()) require_readable("the model ", o.model);
+  if (!o.sim_hand.empty()) require_readable("the hand path ", o.sim_hand);
   return o;
 }
 
@@ -348,6 +357,7 @@ std::string describe_pipeline(const Options &o) {
 
   std::string sink = "spidarsink name=haptic device=" + o.device + sync;
   if (!o.record.empty()) sink += " location=" + quoted(o.record);
+  if (!o.sim_hand.empty()) sink += " sim-hand=" + quoted(o.sim_hand);
 
   // fakesink stands in for the display: it keeps time too (its default is sync=false,
   // which would let the video branch run a queue ahead and the position with it).

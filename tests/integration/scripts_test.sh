@@ -57,11 +57,26 @@ hapticplay "$dir/obj.webm" --scene 3dof --fast --device "record:$dir/h2.csv" --r
   >"$dir/h2.log" 2>&1 || { cat "$dir/h2.log"; fail "hapticplay 3dof failed"; }
 fx=$(mean_fx "$dir/h2.csv")
 awk -v f="$fx" 'BEGIN { exit !(f < -0.5 && f > -2.0) }' || fail "hapticplay 3dof object 2: fx $fx, want leftwards"
-# With the simulated device the region comes from its grip (roi-mode=pointer;
-# a fixed region where this featuretrack does not have it yet).
-hapticplay "$dir/obj.webm" --scene 3dof --fast --device sim --record "$dir/h3.csv" \
-  >"$dir/h3.log" 2>&1 || { cat "$dir/h3.log"; fail "hapticplay 3dof sim failed"; }
-rows "$dir/h3.csv" 20
+# With the simulated device the region comes from its grip (roi-mode=pointer),
+# with record: from --roi.
+hapticplay "$dir/obj.webm" --scene 3dof --print-pipeline | grep -q "roi-mode=pointer" ||
+  fail "3dof with sim: not roi-mode=pointer"
+hapticplay "$dir/obj.webm" --scene 3dof --device "record:$dir/x.csv" --print-pipeline |
+  grep -q "roi-mode=fixed" || fail "3dof with record: not roi-mode=fixed"
+# The simulated hand takes the grip from the centre onto object 1, then onto
+# object 2 (eq. (8a)/(8b), G6X3 workspace 120 x 152 mm): each is felt in turn.
+# Real time (the hand moves in device time), 0.7 s each.
+printf '0,0,0,0\n0.05,-0.021,0.0348,0\n100,-0.021,0.0348,0\n' >"$dir/hand1.csv"
+printf '0,0,0,0\n0.05,0.015,-0.0304,0\n100,0.015,-0.0304,0\n' >"$dir/hand2.csv"
+for n in 1 2; do
+  hapticplay "$dir/obj.webm" --scene 3dof --device sim --sim-hand "$dir/hand$n.csv" --roi 0.5,0.5,0.25 \
+    --record "$dir/h3$n.csv" >"$dir/h3$n.log" 2>&1 || { cat "$dir/h3$n.log"; fail "hapticplay 3dof pointer failed"; }
+  rows "$dir/h3$n.csv" 20
+done
+fx=$(mean_fx "$dir/h31.csv")
+awk -v f="$fx" 'BEGIN { exit !(f > 0.5) }' || fail "hapticplay 3dof pointer on object 1: fx $fx, want rightwards"
+fx=$(mean_fx "$dir/h32.csv")
+awk -v f="$fx" 'BEGIN { exit !(f < -0.5) }' || fail "hapticplay 3dof pointer on object 2: fx $fx, want leftwards"
 bash "$src/pipelines/3dof-active.sh" "$dir/obj.webm" --fast --device "record:$dir/h4.csv" --roi 0.32,0.27,0.25 \
   >"$dir/h4.log" 2>&1 || { cat "$dir/h4.log"; fail "3dof-active.sh failed"; }
 rows "$dir/h4.csv" 20
@@ -137,6 +152,8 @@ expect_usage "hapticplay navigation headless" "video window" \
   hapticplay "$dir/obj.webm" --scene 3dof --roi-mode navigation
 expect_usage "hapticplay bad device" "sim, usb or record" hapticplay "$dir/pan.webm" --device falcon
 expect_usage "hapticplay bad roi" "X,Y" hapticplay "$dir/obj.webm" --scene 3dof --roi 0.5
+expect_usage "hapticplay sim-hand without sim" "wants --device sim" \
+  hapticplay "$dir/obj.webm" --scene 3dof --device "record:$dir/x.csv" --sim-hand "$dir/hand1.csv"
 expect_usage "3dof-active.sh bad roi-mode" "pointer, navigation or fixed" \
   bash "$src/pipelines/3dof-active.sh" "$dir/obj.webm" --roi-mode mouse
 expect_usage "playbin.sh missing file" "cannot read" bash "$src/pipelines/playbin.sh" "$dir/missing.webm"
