@@ -7,3 +7,4 @@ benchmark('bench-chain', bench_chain, args : [hapticgen], env : test_env,
 if import('fs').exists('spidar/meson.build')
   subdir('spidar')
 endif
+subdir('report')

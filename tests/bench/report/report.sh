@@ -1,0 +1,291 @@
+#!/usr/bin/env bash
+# Error against run time (issue 6): measures every estimator and the whole
+# chain on generated scenes with ground truth and writes DIR/REPORT.md with
+# tables, the CSV files beside it and PNG plots (gnuplot).
+#   tests/bench/report/report.sh [--quick] [--out DIR] [--build-dir B] [--no-build]
+#     --quick      small grids, 640x480 only (CI; under 2 minutes)
+#     --out DIR    where the report goes (default: report/ at the repo root)
+#     --build-dir  the meson build to use (default: build/; set up if missing)
+#     --no-build   use the build as it is (the meson test does)
+# Needs gnuplot: pipelines/setup.sh --report installs it.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../../.." && pwd)
+out="$root/report" build="$root/build" quick="" no_build=""
+while (($#)); do
+  case $1 in
+    --quick) quick=--quick ;;
+    --out) shift; out=${1:?--out needs a directory} ;;
+    --build-dir) shift; build=${1:?--build-dir needs a directory} ;;
+    --no-build) no_build=1 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    *) echo "report.sh: unknown option $1 (--help lists them)" >&2; exit 2 ;;
+  esac
+  shift
+done
+command -v gnuplot >/dev/null || {
+  echo "report.sh: gnuplot not found: run pipelines/setup.sh --report (or apt-get install gnuplot-nox)" >&2
+  exit 1
+}
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+build=$(cd "$(dirname "$build")" && pwd)/$(basename "$build")
+
+targets=(tests/bench/report/bench-report gst/elements/libgsthaptic.so gst/tools/hapticgen
+         tests/bench/spidar/bench-spidar)
+if [[ -z $no_build ]]; then
+  [[ -f $build/build.ninja ]] || meson setup "$build" "$root"
+  ninja -C "$build" "${targets[@]}"
+fi
+for t in "${targets[@]}"; do
+  [[ -e $build/$t ]] || { echo "report.sh: $build/$t is missing (build it, or drop --no-build)" >&2; exit 1; }
+done
+
+# The plugin from this build, the system's for decoding; a registry of our own.
+sysplugins=$(pkg-config --variable=pluginsdir gstreamer-1.0 2>/dev/null || echo /usr/lib/x86_64-linux-gnu/gstreamer-1.0)
+export GST_PLUGIN_PATH_1_0="$build/gst/elements:$sysplugins"
+export GST_PLUGIN_SYSTEM_PATH_1_0=""
+export GST_REGISTRY_1_0="$out/registry.bin"
+bench="$build/tests/bench/report/bench-report"
+mode=default; [[ -n $quick ]] && mode=quick
+
+load_start=$(cut -d' ' -f1-3 /proc/loadavg)
+t_all=$(date +%s)
+declare -A took
+section() {  # name, command...
+  local name=$1 t0; shift
+  t0=$(date +%s)
+  echo "==> $name" >&2
+  "$@"
+  took[$name]=$(( $(date +%s) - t0 ))
+}
+section gain "$bench" gain --out "$out" $quick
+section pose "$bench" pose --out "$out" $quick
+section motion "$bench" motion --out "$out" $quick
+section chain "$bench" chain --out "$out" $quick --hapticgen "$build/gst/tools/hapticgen" \
+  --media "$out/media"
+servo_s=5; [[ -n $quick ]] && servo_s=2
+section servo bash -c "'$build/tests/bench/spidar/bench-spidar' --seconds $servo_s > '$out/spidar.txt'"
+awk 'BEGIN{print "key,value"} /^servo_|^machine_load/ {k=$1; $1=""; sub(/^ /,""); gsub(/,/,";"); print k "," $0}' \
+  "$out/spidar.txt" > "$out/servo.csv"
+load_end=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# --- plots -------------------------------------------------------------------
+sizes=$(awk -F, 'NR>1 && !s[$1]++ {print $1}' "$out/motion_configs.csv")
+plot_common='set terminal pngcairo size 960,640 font "sans,11"; set datafile separator ","; set key outside right top; set grid'
+for s in $sizes; do
+  gnuplot <<EOF
+$plot_common
+set output "$out/motion_$s.png"
+set title "Region velocity error against run time, $s (one thread)"
+set logscale x; set logscale y
+set xlabel "ms per frame (median of runs; bars: min–max)"; set ylabel "median relative error"
+f="$out/motion_configs.csv"
+plot f using (strcol(1) eq "$s" && strcol(2) eq "lk" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 7 ps 0.6 lc rgb "#7a9cc6" title "LK grid", \
+     f using (strcol(1) eq "$s" && strcol(2) eq "dis" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 5 ps 1.2 lc rgb "#d95f02" title "DIS", \
+     f using (strcol(1) eq "$s" && strcol(2) eq "farneback" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 9 ps 1.4 lc rgb "#1b9e77" title "Farneback", \
+     "< awk -F, '\$1==\"$s\" && \$20==1' $out/motion_configs.csv | sort -t, -k14,14g" using 14:(\$8 > 1e-4 ? \$8 : 1e-4) with linespoints lw 2 pt 6 ps 1.6 lc rgb "black" title "Pareto front (median)", \
+     "< awk -F, '\$1==\"$s\" && (\$20==1 || \$2!=\"lk\")' $out/motion_configs.csv" using 14:(\$8 > 1e-4 ? \$8 : 1e-4):3 with labels offset 0,1 font "sans,8" notitle
+EOF
+done
+gnuplot <<EOF
+$plot_common
+set output "$out/gain.png"
+set title "gaincontrol's force against image velocity (fmax = 2 N), read from its GstHapticForceMeta"
+set xlabel "image velocity (px/s)"; set ylabel "force x (N)"
+set key inside left top
+f="$out/gain_curves.csv"
+plot f using 1:2 with lines lw 2 title "arctan α = 0.001", \
+     f using 1:3 with lines lw 2 title "arctan α = 0.01 (default)", \
+     f using 1:4 with lines lw 2 title "arctan α = 0.1", \
+     f using 1:5 with lines lw 2 dt 2 title "linear, Vmax(T) = 600 px/s"
+EOF
+sigma_plot=1.0
+gnuplot <<EOF
+$plot_common
+set output "$out/pose.png"
+set title "Pose: rotation error against time, σ = $sigma_plot px, all model points"
+set logscale x
+set xlabel "µs per frame (estimate + velocity, median of runs; bars: min–max)"; set ylabel "median rotation error (deg)"
+f="< awk -F, 'NR>1 && \$3==\"$sigma_plot\" && \$4>=27' $out/pose.csv"
+plot f using (strcol(2) eq "no" ? \$14 : 1/0):5:15:16 with xerrorbars pt 7 ps 1.2 title "method", \
+     f using (strcol(2) eq "yes" ? \$14 : 1/0):5:15:16 with xerrorbars pt 5 ps 1.2 title "method + refine", \
+     f using 14:5:(strcol(1).(strcol(2) eq "yes" ? "+LM" : "")) with labels offset 0,1 font "sans,9" notitle
+EOF
+
+# --- the report ----------------------------------------------------------------
+# csv_md FILE FILTER COLUMNS HEADERS: a markdown table of the named columns
+# (by header name; "name%" shows the value as a percentage) of the rows
+# matching FILTER ("col=value&col=value", empty: every row).
+csv_md() {
+  awk -F, -v filter_cols="$3" -v headers="$4" -v filter="$2" '
+    NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i
+              n = split(filter_cols, cols, " "); split(headers, hs, "|")
+              line = "|"; sep = "|"
+              for (k = 1; k <= n; k++) { line = line " " hs[k] " |"; sep = sep "---|" }
+              print line; print sep; next }
+    { ok = 1
+      m = split(filter, conds, "&")
+      for (j = 1; j <= m; j++) { split(conds[j], f, "="); if ($c[f[1]] != f[2]) ok = 0 }
+      if (!ok) next
+      line = "|"
+      for (k = 1; k <= n; k++) {
+        name = cols[k]; pct = sub(/%$/, "", name)
+        v = $c[name]; if (pct) v = sprintf("%.2f", 100 * v)
+        line = line " " v " |"
+      }
+      print line }' "$1"
+}
+
+machine_model=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2; exit}')
+cores=$(nproc)
+mem=$(awk '/MemTotal/ {printf "%.1f GiB", $2 / 1048576}' /proc/meminfo)
+os=$( (. /etc/os-release && echo "$PRETTY_NAME") )
+kernel=$(uname -r)
+opencv=$(dpkg-query -W -f='${Version}' libopencv-core-dev 2>/dev/null || echo "?")
+gst=$(pkg-config --modversion gstreamer-1.0 2>/dev/null || echo "?")
+commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo "?")
+dirty=$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | grep -q . && echo " (with local changes)" || true)
+total_s=$(( $(date +%s) - t_all ))
+
+# The Pareto findings, per size, from motion_configs.csv (columns: 1 size,
+# 2 method, 3 label, 8 rel_err_median, 9 p95, 14 ms one thread, 20/21 fronts).
+findings=$(for s in $sizes; do
+  front=$(awk -F, -v s="$s" 'NR > 1 && $1 == s && $20 == 1 {print $14 "," $3 "," $8}' "$out/motion_configs.csv" \
+    | sort -t, -k1,1g | awk -F, '{printf "%s%s (%.2f ms, %.2f %%)", (NR > 1 ? "; " : ""), $2, $1, 100 * $3}')
+  dense=$(awk -F, -v s="$s" 'NR > 1 && $1 == s && $20 == 1 && $2 != "lk" {printf "%s%s from %.2f ms at %.2f %% median error", (n++ ? "; " : ""), $3, $14, 100 * $8}' "$out/motion_configs.csv")
+  dense95=$(awk -F, -v s="$s" 'NR > 1 && $1 == s && $21 == 1 && $2 != "lk" {printf "%s%s (%.2f ms, p95 %.2f %%)", (n++ ? "; " : ""), $3, $14, 100 * $9}' "$out/motion_configs.csv")
+  echo "- **$s**, the front on the median error, fastest first: $front."
+  if [[ -n $dense ]]; then
+    echo "  - A dense method wins a region of this front: $dense (every LK setting at least as accurate is slower)."
+  else
+    echo "  - No dense method is on this front: at every accuracy a dense method reaches, an LK setting is faster."
+  fi
+  if [[ -n $dense95 ]]; then
+    echo "  - On the p95 front (tail errors): $dense95."
+  fi
+done)
+dense_wins=$(awk -F, 'NR > 1 && $2 != "lk" && ($20 == 1 || $21 == 1)' "$out/motion_configs.csv" | wc -l)
+
+{
+  echo "# Error against run time"
+  echo
+  echo "Made by \`tests/bench/report/report.sh${quick:+ --quick}\` ($mode run, $total_s s) on $(date -u '+%Y-%m-%d %H:%M UTC'), commit $commit$dirty."
+  echo
+  echo "| machine | |"
+  echo "|---|---|"
+  echo "| CPU | $machine_model, $cores cores |"
+  echo "| memory | $mem |"
+  echo "| OS | $os, Linux $kernel |"
+  echo "| OpenCV / GStreamer | $opencv / $gst |"
+  echo "| load average (1, 5, 15 min) | at start $load_start, at end $load_end |"
+  echo
+  echo "Section times: gain ${took[gain]} s, pose ${took[pose]} s, motion ${took[motion]} s, chain ${took[chain]} s, servo ${took[servo]} s."
+  echo "Timings are medians of repeated runs with the min–max spread beside them; each ratio is"
+  echo "against its baseline measured in the same run. A load average above $cores means other"
+  echo "programs shared the CPU: the spreads show how much."
+  echo
+  echo "## Summary"
+  echo
+  csv_md "$out/motion_summary.csv" "" "size what label rel_err_median% rel_err_p95% ang_err_median_deg ms_1thread_median ms_1thread_min ms_1thread_max ms_threads_median on_front" \
+    "size|what|setting|median rel. error %|p95 rel. error %|median angle °|ms/frame 1 thread|min|max|ms/frame default threads|on the front"
+  echo
+  csv_md "$out/chain.csv" "" "size pipeline fps_median fps_min fps_max ratio_median" \
+    "size|pipeline|frames/s|min|max|ratio to decode only"
+  echo
+  echo "## 1. Motion estimation"
+  echo
+  echo "Scenes (src/synth, exact truth): pan (whole frame, 2DOF), objects (the selected object's box),"
+  echo "rotate and zoom (a fixed off-centre square of 0.3 of the height, 3DOF), and pan with noise"
+  echo "σ = 2, 4, 8 grey levels, Gaussian blur σ = 2 px and an illumination drift of 60 grey levels/s"
+  echo "(quick: pan, objects, rotate, zoom, noise 8). Error per frame: |V − V_true| / |V_true| of the region"
+  echo "velocity and the angle between them; a frame without an estimate counts as 100 % and 180°."
+  echo "LK settings: f = max-features, w = win-size, l = pyramid-levels, m = min-features (re-detection"
+  echo "threshold); the element's default is f200 w21 l3 m100. Dense: DIS presets and Farneback (OpenCV's"
+  echo "sample parameters) on the whole frame, region velocity = mean flow over the region."
+  echo
+  for s in $sizes; do echo "![error against run time, $s](motion_$s.png)"; echo; done
+  echo "### Pareto front"
+  echo
+  echo "$findings"
+  echo
+  if ((dense_wins > 0)); then
+    echo "**Recommendation:** a dense method is on the front (see above): offer it beside LK as"
+    echo "\`featuretrack method=lk|dis\` (or a sibling element) whose output is the same tracks and motion"
+    echo "metas, for regions where the sparse mean is biased (rotation, zoom: the features do not sample"
+    echo "the region evenly). Not added here; this report only measures."
+    echo
+  fi
+  csv_md "$out/motion_configs.csv" "front_median=1" "size label rel_err_median% rel_err_p95% ang_err_median_deg ang_err_p95_deg ms_1thread_median ms_1thread_min ms_1thread_max ms_threads_median ms_threads_min ms_threads_max" \
+    "size|setting|median rel. error %|p95 %|median angle °|p95 angle °|ms 1 thread|min|max|ms default threads|min|max"
+  echo
+  echo "### Per scene (median relative error %): the default, the front and the dense methods"
+  echo
+  awk -F, 'NR == 1 { next }
+    ($7 == 1 || $8 == 1 || $2 ~ /^(dis|farneback)/) {
+      key = $1 " | " $2; if (!(key in seen)) { seen[key] = 1; order[++n] = key }
+      v[key, $3] = sprintf("%.2f", 100 * $4); if (!($3 in sc)) { sc[$3] = 1; scenes[++m] = $3 } }
+    END { line = "| size | setting |"; sep = "|---|---|"
+      for (j = 1; j <= m; j++) { line = line " " scenes[j] " |"; sep = sep "---|" }
+      print line; print sep
+      for (i = 1; i <= n; i++) { line = "| " order[i] " |"
+        for (j = 1; j <= m; j++) line = line " " v[order[i], scenes[j]] " |"
+        print line } }' "$out/motion_scenes.csv"
+  echo
+  echo "<details><summary>Every setting measured (motion_configs.csv)</summary>"
+  echo
+  csv_md "$out/motion_configs.csv" "" "size label rel_err_median% rel_err_p95% ang_err_median_deg ms_1thread_median ms_1thread_min ms_1thread_max ms_threads_median no_estimate front_median front_p95" \
+    "size|setting|median %|p95 %|median angle °|ms 1 thread|min|max|ms threads|no estimate|front (median)|front (p95)"
+  echo
+  echo "</details>"
+  echo
+  echo "## 2. Pose (posit-pose methods)"
+  echo
+  echo "The synthetic cube (0.1 m at 0.45 m, f = 576 px), model points projected exactly plus Gaussian"
+  echo "pixel noise σ; n points spread over the three faces. Rotation error: angle of R·R_trueᵀ;"
+  echo "translation: % of the distance; angular velocity: % of |ω_true| (relative-rotation velocity,"
+  echo "the element's default). µs per frame: estimate + velocity, one thread."
+  echo
+  echo "![pose error against time](pose.png)"
+  echo
+  echo "σ = $sigma_plot px:"
+  echo
+  csv_md "$out/pose.csv" "sigma_px=$sigma_plot" "method refine points rot_err_median_deg rot_err_p95_deg trans_err_median_pct angvel_err_median_pct us_median us_min us_max fallbacks invalid" \
+    "method|refine|points|rot. ° median|rot. ° p95|transl. % median|ang. vel. % median|µs/frame|min|max|fallbacks|invalid"
+  echo
+  echo "<details><summary>Every noise level and point count (pose.csv)</summary>"
+  echo
+  csv_md "$out/pose.csv" "" "method refine sigma_px points rot_err_median_deg rot_err_p95_deg trans_err_median_pct trans_err_p95_pct angvel_err_median_pct angvel_err_p95_pct us_median us_min us_max fallbacks invalid" \
+    "method|refine|σ px|points|rot. ° median|p95|transl. % median|p95|ang. vel. % median|p95|µs|min|max|fallbacks|invalid"
+  echo
+  echo "</details>"
+  echo
+  echo "## 3. The chain"
+  echo
+  echo "hapticgen files (pan for 2DOF and 3DOF, cube with its model file for 6DOF), decodebin, the"
+  echo "elements, gaincontrol, spidarsink device=record, sync=false; wall time PLAYING to EOS. The ratio is"
+  echo "frames/s of the pipeline over the decode-only pipeline on the same file, in the same repeat."
+  echo
+  csv_md "$out/chain.csv" "" "size pipeline frames fps_median fps_min fps_max decode_fps_median ratio_median ratio_min ratio_max" \
+    "size|pipeline|frames|frames/s|min|max|decode only frames/s|ratio|min|max"
+  echo
+  echo "Servo (bench-spidar on the simulated SPIDAR-G, ${servo_s} s at 1 kHz, targets at 30 Hz as from a"
+  echo "video): the latency is from set_target(), where spidarsink hands over a buffer's force at its"
+  echo "render time, to the first servo exchange carrying it."
+  echo
+  csv_md "$out/servo.csv" "" "key value" "measure|value"
+  echo
+  echo "## 4. Gain laws (thesis Fig. 12)"
+  echo
+  echo "Buffers with a GstHapticMotionMeta of known image velocity pushed through a real gaincontrol"
+  echo "(GstHarness); the force is its GstHapticForceMeta. Linear: one buffer at 600 px/s first, so"
+  echo "Vmax(T) = 600 px/s."
+  echo
+  echo "![force against velocity](gain.png)"
+  echo
+  csv_md "$out/gain_points.csv" "" "law alpha_s_px force_at_200_px_s_n force_at_400_px_s_n fraction_of_fmax_at_200 fraction_of_fmax_at_400" \
+    "law|α (s/px)|F at 200 px/s (N)|F at 400 px/s (N)|F/Fmax at 200|F/Fmax at 400"
+  echo
+  echo "CSV beside this file: motion_configs.csv, motion_scenes.csv, motion_summary.csv, pose.csv,"
+  echo "chain.csv, servo.csv (spidar.txt raw), gain_curves.csv, gain_points.csv."
+} > "$out/REPORT.md"
+echo "==> $out/REPORT.md ($mode run, $total_s s)"
