@@ -3,6 +3,7 @@
 # builds it in ./build. Idempotent: a second run only rebuilds what changed.
 #   pipelines/setup.sh            build dependencies, runtime plugins, build
 #   pipelines/setup.sh --tests    also what the tests need
+#   pipelines/setup.sh --report   also gnuplot, for tests/bench/report/report.sh
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -13,7 +14,10 @@ pkgs=(g++ meson ninja-build pkg-config
       libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev libopencv-calib3d-dev
       libusb-1.0-0-dev libgtest-dev umockdev libumockdev-dev)
 if [[ ${1:-} == --tests ]]; then
-  pkgs+=(python3 clang libclang-rt-14-dev)
+  pkgs+=(python3 clang libclang-rt-14-dev gnuplot-nox)
+fi
+if [[ ${1:-} == --report ]]; then
+  pkgs+=(gnuplot-nox)
 fi
 
 missing=()
