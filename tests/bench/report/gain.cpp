@@ -83,7 +83,7 @@ int run_gain(const Options &o) {
                           {"arctan_a0.1", "arctan", 0.1},
                           {"linear_vmax600", "linear", 0.01}};
   std::vector<double> v;
-  for (int i = -60; i <= 60; ++i) v.push_back(10.0 * i);
+  for (int i = -120; i <= 120; ++i) v.push_back(5.0 * i);
   const double probes[] = {200.0, 400.0};
   std::vector<std::vector<double>> f(std::size(curves));
   std::vector<std::vector<double>> at(std::size(curves));

@@ -80,7 +80,7 @@ set title "Region velocity error against run time, $s (one thread)"
 set logscale x; set logscale y
 set xlabel "ms per frame (median of runs; bars: min–max)"; set ylabel "median relative error"
 f="$out/motion_configs.csv"
-plot f using (strcol(1) eq "$s" && strcol(2) eq "lk" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 7 ps 0.6 lc rgb "#7a9cc6" title "LK grid", \
+plot f using (strcol(1) eq "$s" && strcol(2) eq "lk" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 7 ps 0.9 lc rgb "#7a9cc6" title "LK grid", \
      f using (strcol(1) eq "$s" && strcol(2) eq "dis" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 5 ps 1.2 lc rgb "#d95f02" title "DIS", \
      f using (strcol(1) eq "$s" && strcol(2) eq "farneback" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 9 ps 1.4 lc rgb "#1b9e77" title "Farneback", \
      "< awk -F, '\$1==\"$s\" && \$20==1' $out/motion_configs.csv | sort -t, -k14,14g" using 14:(\$8 > 1e-4 ? \$8 : 1e-4) with linespoints lw 2 pt 6 ps 1.6 lc rgb "black" title "Pareto front (median)", \
@@ -109,7 +109,7 @@ set xlabel "µs per frame (estimate + velocity, median of runs; bars: min–max)
 f="< awk -F, 'NR>1 && \$3==\"$sigma_plot\" && \$4>=27' $out/pose.csv"
 plot f using (strcol(2) eq "no" ? \$14 : 1/0):5:15:16 with xerrorbars pt 7 ps 1.2 title "method", \
      f using (strcol(2) eq "yes" ? \$14 : 1/0):5:15:16 with xerrorbars pt 5 ps 1.2 title "method + refine", \
-     f using 14:5:(strcol(1).(strcol(2) eq "yes" ? "+LM" : "")) with labels offset 0,1 font "sans,9" notitle
+     f using (strcol(2) eq "no" ? \$14 : 1/0):5:1 with labels offset 0,1 font "sans,9" notitle
 EOF
 
 # --- the report ----------------------------------------------------------------
@@ -243,7 +243,9 @@ dense_wins=$(awk -F, 'NR > 1 && $2 != "lk" && ($20 == 1 || $21 == 1)' "$out/moti
   echo "The synthetic cube (0.1 m at 0.45 m, f = 576 px), model points projected exactly plus Gaussian"
   echo "pixel noise σ; n points spread over the three faces. Rotation error: angle of R·R_trueᵀ;"
   echo "translation: % of the distance; angular velocity: % of |ω_true| (relative-rotation velocity,"
-  echo "the element's default). µs per frame: estimate + velocity, one thread."
+  echo "the element's default). µs per frame: estimate + velocity, one thread. The true rotation is"
+  echo "about 0.5° a frame, so with pixel noise the frame-to-frame angular velocity is dominated by the"
+  echo "pose noise of two frames (errors of 100 % and more): a downstream filter is needed to feel it."
   echo
   echo "![pose error against time](pose.png)"
   echo
