@@ -7,17 +7,19 @@
 #     --out DIR    where the report goes (default: report/ at the repo root)
 #     --build-dir  the meson build to use (default: build/; set up if missing)
 #     --no-build   use the build as it is (the meson test does)
+#     --render-only  no measuring: plots and REPORT.md from the CSV files in DIR
 # Needs gnuplot: pipelines/setup.sh --report installs it.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../../.." && pwd)
-out="$root/report" build="$root/build" quick="" no_build=""
+out="$root/report" build="$root/build" quick="" no_build="" render_only=""
 while (($#)); do
   case $1 in
     --quick) quick=--quick ;;
     --out) shift; out=${1:?--out needs a directory} ;;
     --build-dir) shift; build=${1:?--build-dir needs a directory} ;;
     --no-build) no_build=1 ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    --render-only) render_only=1 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "report.sh: unknown option $1 (--help lists them)" >&2; exit 2 ;;
   esac
   shift
@@ -30,6 +32,9 @@ mkdir -p "$out"
 out=$(cd "$out" && pwd)
 build=$(cd "$(dirname "$build")" && pwd)/$(basename "$build")
 
+servo_s=5; [[ -n $quick ]] && servo_s=2
+mode=default; [[ -n $quick ]] && mode=quick
+if [[ -z $render_only ]]; then
 targets=(tests/bench/report/bench-report gst/elements/libgsthaptic.so gst/tools/hapticgen
          tests/bench/spidar/bench-spidar)
 if [[ -z $no_build ]]; then
@@ -46,7 +51,6 @@ export GST_PLUGIN_PATH_1_0="$build/gst/elements:$sysplugins"
 export GST_PLUGIN_SYSTEM_PATH_1_0=""
 export GST_REGISTRY_1_0="$out/registry.bin"
 bench="$build/tests/bench/report/bench-report"
-mode=default; [[ -n $quick ]] && mode=quick
 
 load_start=$(cut -d' ' -f1-3 /proc/loadavg)
 t_all=$(date +%s)
@@ -63,29 +67,44 @@ section pose "$bench" pose --out "$out" $quick
 section motion "$bench" motion --out "$out" $quick
 section chain "$bench" chain --out "$out" $quick --hapticgen "$build/gst/tools/hapticgen" \
   --media "$out/media"
-servo_s=5; [[ -n $quick ]] && servo_s=2
 section servo bash -c "'$build/tests/bench/spidar/bench-spidar' --seconds $servo_s > '$out/spidar.txt'"
 awk 'BEGIN{print "key,value"} /^servo_|^machine_load/ {k=$1; $1=""; sub(/^ /,""); gsub(/,/,";"); print k "," $0}' \
   "$out/spidar.txt" > "$out/servo.csv"
 load_end=$(cut -d' ' -f1-3 /proc/loadavg)
 
+total_s=$(( $(date +%s) - t_all ))
+# What the report says about the run, kept for --render-only.
+cat > "$out/run.env" <<EOF
+mode=$mode servo_s=$servo_s total_s=$total_s made_utc="$(date -u '+%Y-%m-%d %H:%M UTC')"
+load_start="$load_start" load_end="$load_end"
+took_gain=${took[gain]} took_pose=${took[pose]} took_motion=${took[motion]} took_chain=${took[chain]} took_servo=${took[servo]}
+EOF
+fi
+[[ -f $out/run.env ]] || { echo "report.sh: no measurements in $out (run without --render-only)" >&2; exit 1; }
+# shellcheck disable=SC1091
+. "$out/run.env"
+[[ $mode == quick ]] && quick=--quick
+
 # --- plots -------------------------------------------------------------------
 sizes=$(awk -F, 'NR>1 && !s[$1]++ {print $1}' "$out/motion_configs.csv")
 plot_common='set terminal pngcairo size 960,640 font "sans,11"; set datafile separator ","; set key outside right top; set grid'
 for s in $sizes; do
-  gnuplot <<EOF
+  for metric in median p95; do
+    if [[ $metric == median ]]; then e=8 fr=20; else e=9 fr=21; fi
+    gnuplot <<EOF
 $plot_common
-set output "$out/motion_$s.png"
-set title "Region velocity error against run time, $s (one thread)"
+set output "$out/motion_${metric}_$s.png"
+set title "Region velocity error ($metric) against run time, $s (one thread)"
 set logscale x; set logscale y
-set xlabel "ms per frame (median of runs; bars: min–max)"; set ylabel "median relative error"
+set xlabel "ms per frame (median of runs; bars: min–max)"; set ylabel "$metric relative error"
 f="$out/motion_configs.csv"
-plot f using (strcol(1) eq "$s" && strcol(2) eq "lk" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 7 ps 0.9 lc rgb "#7a9cc6" title "LK grid", \
-     f using (strcol(1) eq "$s" && strcol(2) eq "dis" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 5 ps 1.2 lc rgb "#d95f02" title "DIS", \
-     f using (strcol(1) eq "$s" && strcol(2) eq "farneback" ? \$14 : 1/0):(\$8 > 1e-4 ? \$8 : 1e-4):15:16 with xerrorbars pt 9 ps 1.4 lc rgb "#1b9e77" title "Farneback", \
-     "< awk -F, '\$1==\"$s\" && \$20==1' $out/motion_configs.csv | sort -t, -k14,14g" using 14:(\$8 > 1e-4 ? \$8 : 1e-4) with linespoints lw 2 pt 6 ps 1.6 lc rgb "black" title "Pareto front (median)", \
-     "< awk -F, '\$1==\"$s\" && (\$20==1 || \$2!=\"lk\")' $out/motion_configs.csv" using 14:(\$8 > 1e-4 ? \$8 : 1e-4):3 with labels offset 0,1 font "sans,8" notitle
+plot f using (strcol(1) eq "$s" && strcol(2) eq "lk" ? \$14 : 1/0):(\$$e > 1e-4 ? \$$e : 1e-4):15:16 with xerrorbars pt 7 ps 0.9 lc rgb "#7a9cc6" title "LK grid", \\
+     f using (strcol(1) eq "$s" && strcol(2) eq "dis" ? \$14 : 1/0):(\$$e > 1e-4 ? \$$e : 1e-4):15:16 with xerrorbars pt 5 ps 1.2 lc rgb "#d95f02" title "DIS", \\
+     f using (strcol(1) eq "$s" && strcol(2) eq "farneback" ? \$14 : 1/0):(\$$e > 1e-4 ? \$$e : 1e-4):15:16 with xerrorbars pt 9 ps 1.4 lc rgb "#1b9e77" title "Farneback", \\
+     "< awk -F, '\$1==\"$s\" && \$$fr==1' $out/motion_configs.csv | sort -t, -k14,14g" using 14:(\$$e > 1e-4 ? \$$e : 1e-4) with linespoints lw 2 pt 6 ps 1.6 lc rgb "black" title "Pareto front ($metric)", \\
+     "< awk -F, '\$1==\"$s\" && (\$$fr==1 || \$2!=\"lk\")' $out/motion_configs.csv" using 14:(\$$e > 1e-4 ? \$$e : 1e-4):3 with labels offset 0,1 font "sans,8" notitle
 EOF
+  done
 done
 gnuplot <<EOF
 $plot_common
@@ -145,7 +164,6 @@ opencv=$(dpkg-query -W -f='${Version}' libopencv-core-dev 2>/dev/null || echo "?
 gst=$(pkg-config --modversion gstreamer-1.0 2>/dev/null || echo "?")
 commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo "?")
 dirty=$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | grep -q . && echo " (with local changes)" || true)
-total_s=$(( $(date +%s) - t_all ))
 
 # The Pareto findings, per size, from motion_configs.csv (columns: 1 size,
 # 2 method, 3 label, 8 rel_err_median, 9 p95, 14 ms one thread, 20/21 fronts).
@@ -164,12 +182,16 @@ findings=$(for s in $sizes; do
     echo "  - On the p95 front (tail errors): $dense95."
   fi
 done)
-dense_wins=$(awk -F, 'NR > 1 && $2 != "lk" && ($20 == 1 || $21 == 1)' "$out/motion_configs.csv" | wc -l)
+dense_median=$(awk -F, 'NR > 1 && $2 != "lk" && $20 == 1 {print $3}' "$out/motion_configs.csv" | sort -u | paste -sd, - | sed 's/,/, /g')
+tail_compare=$(awk -F, 'NR > 1 && $2 == "lk" && (!($1 in lk) || $9 < lk[$1]) {lk[$1] = $9}
+  NR > 1 && $2 != "lk" && $21 == 1 {d[$1] = d[$1] sprintf("%s%s %.2f %% in %.1f ms", (d[$1] != "" ? ", " : ""), $3, 100 * $9, $14)}
+  END {for (s in d) printf "%s%s: %s against the best LK setting'"'"'s %.2f %%", (n++ ? "; " : ""), s, d[s], 100 * lk[s]}' "$out/motion_configs.csv")
+dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_configs.csv" | sort -u | paste -sd, - | sed 's/,/, /g')
 
 {
   echo "# Error against run time"
   echo
-  echo "Made by \`tests/bench/report/report.sh${quick:+ --quick}\` ($mode run, $total_s s) on $(date -u '+%Y-%m-%d %H:%M UTC'), commit $commit$dirty."
+  echo "Made by \`tests/bench/report/report.sh${quick:+ --quick}\` ($mode run, $total_s s) on $made_utc, commit $commit$dirty."
   echo
   echo "| machine | |"
   echo "|---|---|"
@@ -179,7 +201,7 @@ dense_wins=$(awk -F, 'NR > 1 && $2 != "lk" && ($20 == 1 || $21 == 1)' "$out/moti
   echo "| OpenCV / GStreamer | $opencv / $gst |"
   echo "| load average (1, 5, 15 min) | at start $load_start, at end $load_end |"
   echo
-  echo "Section times: gain ${took[gain]} s, pose ${took[pose]} s, motion ${took[motion]} s, chain ${took[chain]} s, servo ${took[servo]} s."
+  echo "Section times: gain $took_gain s, pose $took_pose s, motion $took_motion s, chain $took_chain s, servo $took_servo s."
   echo "Timings are medians of repeated runs with the min–max spread beside them; each ratio is"
   echo "against its baseline measured in the same run. A load average above $cores means other"
   echo "programs shared the CPU: the spreads show how much."
@@ -203,16 +225,28 @@ dense_wins=$(awk -F, 'NR > 1 && $2 != "lk" && ($20 == 1 || $21 == 1)' "$out/moti
   echo "threshold); the element's default is f200 w21 l3 m100. Dense: DIS presets and Farneback (OpenCV's"
   echo "sample parameters) on the whole frame, region velocity = mean flow over the region."
   echo
-  for s in $sizes; do echo "![error against run time, $s](motion_$s.png)"; echo; done
+  for s in $sizes; do
+    echo "![median error against run time, $s](motion_median_$s.png)"
+    echo "![p95 error against run time, $s](motion_p95_$s.png)"
+    echo
+  done
   echo "### Pareto front"
   echo
   echo "$findings"
   echo
-  if ((dense_wins > 0)); then
-    echo "**Recommendation:** a dense method is on the front (see above): offer it beside LK as"
-    echo "\`featuretrack method=lk|dis\` (or a sibling element) whose output is the same tracks and motion"
-    echo "metas, for regions where the sparse mean is biased (rotation, zoom: the features do not sample"
-    echo "the region evenly). Not added here; this report only measures."
+  echo "The errors are pooled over the scenes, and six of the nine are pan variants (whole frame, easy):"
+  echo "the median mostly measures those; the p95 measures the region scenes (objects, rotate, zoom)."
+  echo "The table per scene below tells them apart."
+  echo
+  if [[ -n $dense_median || -n $dense_p95 ]]; then
+    echo -n "**Recommendation:** "
+    [[ -n $dense_median ]] && echo -n "$dense_median on the median-error front; "
+    [[ -n $dense_p95 ]] && echo -n "$dense_p95 on the p95 (tail error) front ($tail_compare); "
+    echo "the dense flow averages the whole region, where the sparse mean over"
+    echo "features is biased when they do not sample it evenly (rotation, zoom, an object's border)."
+    echo "So \`featuretrack\` (or a sibling element) should offer \`method=lk|dis\`, its output the same"
+    echo "tracks and motion metas, for the 3DOF region when the tail error matters more than the time."
+    echo "Not added here: this report only measures."
     echo
   fi
   csv_md "$out/motion_configs.csv" "front_median=1" "size label rel_err_median% rel_err_p95% ang_err_median_deg ang_err_p95_deg ms_1thread_median ms_1thread_min ms_1thread_max ms_threads_median ms_threads_min ms_threads_max" \
