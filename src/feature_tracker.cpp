@@ -76,17 +76,35 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
     // eq. (1)/(9) need p_i(t) and p_i(t+Δt): follow each live track by LK.
     // The crops may sit at different places; the initial guess carries the
     // offset between them.
+    // A track the new crop does not hold (the region jumped away from it)
+    // cannot be followed: its LK guess would lie outside the image. It ends
+    // here, reported lost.
+    const cv::Rect followable(cur_crop.x + win / 2, cur_crop.y + win / 2, cur_crop.width - win,
+                              cur_crop.height - win);
+    size_t n_follow = 0;
+    for (const Track &t : live_) {
+      if (inside(followable, t.cur_px)) {
+        live_[n_follow++] = t;
+      } else {
+        Track lost = t;
+        lost.prev_px = t.cur_px;
+        lost.status = TrackStatus::Lost;
+        out_.push_back(lost);
+      }
+    }
+    live_.resize(n_follow);
     prev_pts_.clear();
     next_pts_.clear();
     for (const Track &t : live_) {
       prev_pts_.emplace_back(t.cur_px.x - prev_crop_.x, t.cur_px.y - prev_crop_.y);
       next_pts_.emplace_back(t.cur_px.x - cur_crop.x, t.cur_px.y - cur_crop.y);
     }
-    cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, prev_pts_, next_pts_, status_, err_,
-                             cv::Size(win, win), levels,
-                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                              p.max_iterations, p.epsilon_px),
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    if (!live_.empty())
+      cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, prev_pts_, next_pts_, status_, err_,
+                               cv::Size(win, win), levels,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                                p.max_iterations, p.epsilon_px),
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
     size_t kept = 0;
     for (size_t i = 0; i < live_.size(); ++i) {
       Track t = live_[i];

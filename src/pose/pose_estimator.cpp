@@ -24,6 +24,16 @@ bool is_number(const cv::FileNode &n) {
 bool read_rows(const cv::FileNode &node, int cols, cv::Mat *out, std::string *why) {
   cv::Mat m;
   if (node.isMap()) {
+    // Check the declared shape before OpenCV allocates it: found by fuzzing,
+    // "rows: 1000000000" would otherwise ask for gigabytes.
+    constexpr int kMaxRows = 100000;
+    const cv::FileNode rows_node = node["rows"], cols_node = node["cols"];
+    if (!rows_node.isInt() || !cols_node.isInt() || int(rows_node) < 0 ||
+        int(rows_node) > kMaxRows || int(cols_node) < 1 || int(cols_node) > 16) {
+      *why = "an opencv-matrix needs whole rows (0.." + std::to_string(kMaxRows) +
+             ") and cols (1..16)";
+      return false;
+    }
     try {
       node >> m;
     } catch (const cv::Exception &e) {
@@ -89,6 +99,16 @@ bool read_numbers(const cv::FileNode &node, int count, bool scalar_ok, std::vect
   }
   cv::Mat m;
   if (node.isMap()) {
+    // Check the declared shape before OpenCV allocates it: found by fuzzing,
+    // "rows: 1000000000" would otherwise ask for gigabytes.
+    constexpr int kMaxRows = 100000;
+    const cv::FileNode rows_node = node["rows"], cols_node = node["cols"];
+    if (!rows_node.isInt() || !cols_node.isInt() || int(rows_node) < 0 ||
+        int(rows_node) > kMaxRows || int(cols_node) < 1 || int(cols_node) > 16) {
+      *why = "an opencv-matrix needs whole rows (0.." + std::to_string(kMaxRows) +
+             ") and cols (1..16)";
+      return false;
+    }
     try {
       node >> m;
     } catch (const cv::Exception &e) {
@@ -125,6 +145,11 @@ bool all_finite(const std::vector<double> &v) {
 
 }  // namespace
 
+namespace {
+bool read_model_fields(const cv::FileStorage &fs, const std::string &path, ModelFile *out,
+                       std::string *error);
+}  // namespace
+
 bool read_model_file(const std::string &path, ModelFile *out, std::string *error) {
   auto fail = [&](const std::string &field, const std::string &what) {
     *error = path + ": " + (field.empty() ? "" : field + ": ") + what;
@@ -150,8 +175,33 @@ bool read_model_file(const std::string &path, ModelFile *out, std::string *error
       return fail("", "is not a valid OpenCV YAML/JSON/XML file");
   } catch (const cv::Exception &e) {
     return fail("", "is not a valid OpenCV YAML/JSON/XML file (" + e.err + ")");
+  } catch (const std::exception &e) {
+    // Found by fuzzing: the parser can also throw std::length_error.
+    return fail("", std::string("is not a valid OpenCV YAML/JSON/XML file (") + e.what() + ")");
   }
+  // Found by fuzzing (tests/fuzz): a top level that is not a map makes
+  // FileStorage::operator[] throw; so can odd node types further down.
+  if (!fs.root().isMap())
+    return fail("", "must be a map with model_points and image_points at the top level");
+  try {
+    return read_model_fields(fs, path, out, error);
+  } catch (const cv::Exception &e) {
+    *out = ModelFile();
+    return fail("", "could not be read (" + e.err + ")");
+  } catch (const std::exception &e) {
+    *out = ModelFile();
+    return fail("", std::string("could not be read (") + e.what() + ")");
+  }
+}
 
+namespace {
+
+bool read_model_fields(const cv::FileStorage &fs, const std::string &path, ModelFile *out,
+                       std::string *error) {
+  auto fail = [&](const std::string &field, const std::string &what) {
+    *error = path + ": " + (field.empty() ? "" : field + ": ") + what;
+    return false;
+  };
   cv::Mat model, image;
   std::string why;
   const cv::FileNode model_node = fs["model_points"];
@@ -213,6 +263,8 @@ bool read_model_file(const std::string &path, ModelFile *out, std::string *error
   }
   return true;
 }
+
+}  // namespace
 
 // --- the camera ------------------------------------------------------------------
 

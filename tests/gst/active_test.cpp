@@ -133,6 +133,33 @@ TEST(Active3Dof, PointerEventMovesAndSizesTheRegion) {
   EXPECT_FLOAT_EQ(o2.roi.x, o.roi.x);
 }
 
+// The pointer jumps from one object to the other: the frame of the jump must
+// not feel a false, large motion (tracks the new crop cannot hold end there).
+TEST(Active3Dof, PointerJumpGivesNoFalseMotion) {
+  const synth::SceneParams sp = synth::default_objects_scene(kW, kH);
+  synth::SceneRenderer scene(sp);
+  const double expected = arctan_law(cv::norm(sp.objects[0].velocity_px_s), 1.0);
+  Chain chain("roi-mode=pointer roi-size=0.2");
+  auto point_at = [&](int object, int i) {
+    const cv::Rect2d b = scene.truth(i).objects[object].box_px;
+    const double w = b.x + b.width / 2, h = b.y + b.height / 2;
+    // Inverse of eq. (8a)/(8b) for the 0.12 × 0.152 m workspace.
+    gst_harness_push_upstream_event(
+        chain.h, pointer_event((w - kW / 2.0) * 0.12 / kW, -(h - kH / 2.0) * 0.152 / kH, 0.0));
+  };
+  for (int i = 0; i < 16; ++i) {
+    point_at(i < 8 ? 1 : 2, i);
+    const auto o = chain.push(scene, i);
+    EXPECT_LE(std::hypot(o.fx, o.fy), expected * 1.1) << "frame " << i;
+    if (i >= 2 && i < 8) {
+      EXPECT_GT(o.fx, 0.8 * expected) << "object 1, frame " << i;
+    }
+    if (i >= 10) {
+      EXPECT_LT(o.fx, -0.8 * expected) << "object 2, frame " << i;
+    }
+  }
+}
+
 TEST(Active3Dof, NavigationEventsMoveAndSizeTheRegion) {
   synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, kW, kH));
   Chain chain("roi-mode=navigation roi-size=0.2");

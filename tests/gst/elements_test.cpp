@@ -106,7 +106,10 @@ TEST(FeatureTrack, FlushAndDiscontStartTracksAnew) {
   GstBuffer *out = push_frame(hh, scene, 1);
   GstHapticTracksMeta *m = gst_buffer_get_haptic_tracks_meta(out);
   ASSERT_NE(m, nullptr);
-  EXPECT_EQ(m->tracks[0].status, GST_HAPTIC_TRACK_TRACKED);
+  guint tracked = 0;
+  for (guint k = 0; k < m->n_tracks; ++k)
+    tracked += m->tracks[k].status == GST_HAPTIC_TRACK_TRACKED;
+  EXPECT_GT(tracked, 50u);
   gst_buffer_unref(out);
 
   ASSERT_TRUE(gst_harness_push_event(hh, gst_event_new_flush_start()));
