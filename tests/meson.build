@@ -7,6 +7,8 @@ test_env.append('GST_PLUGIN_PATH_1_0', gst_dep.get_variable('pluginsdir'))
 test_env.set('HAPTIC_BUILD_ROOT', meson.project_build_root())
 test_env.set('HAPTIC_SOURCE_ROOT', meson.project_source_root())
 
+tests_common_inc = include_directories('common')
+
 subdir('unit')
 subdir('spidar')
 subdir('synth')

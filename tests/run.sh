@@ -1,14 +1,37 @@
 #!/usr/bin/env bash
 # Runs every test: installs what is missing, builds, meson test, and closes
 # with one line "N passed, N failed". Idempotent.
+#   tests/run.sh              all suites in ./build
+#   tests/run.sh --sanitize   the same suites built with ASan + UBSan in
+#                             ./build-asan (the fuzz and report suites, which
+#                             build their own way, are left out)
+# Further arguments go to meson test (e.g. --suite gst).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 "$root/pipelines/setup.sh" --tests
-echo "==> meson test (all suites)"
+builddir=build
+extra=()
+if [[ ${1:-} == --sanitize ]]; then
+  shift
+  builddir=build-asan
+  if [[ ! -f $builddir/build.ninja ]]; then
+    echo "==> configuring $builddir/ (ASan + UBSan)"
+    meson setup "$builddir" -Db_sanitize=address,undefined -Db_lundef=false -Dbuildtype=debug
+  fi
+  echo "==> building (ninja -C $builddir)"
+  ninja -C "$builddir"
+  # Plugins are loaded in the test process (the registry scanner is not
+  # instrumented); gst-launch-1.0 loads the instrumented plugin too.
+  export GST_REGISTRY_FORK=no
+  export ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:abort_on_error=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  extra=(--no-suite fuzz --no-suite report)
+fi
+echo "==> meson test in $builddir/"
 status=0
-meson test -C build --print-errorlogs --num-processes 2 "$@" || status=$?
-python3 - "$root/build/meson-logs/testlog.json" <<'PY'
+meson test -C "$builddir" --print-errorlogs --num-processes 2 "${extra[@]}" "$@" || status=$?
+python3 - "$root/$builddir/meson-logs/testlog.json" <<'PY'
 import json, sys
 passed = failed = skipped = 0
 for line in open(sys.argv[1]):

@@ -5,8 +5,6 @@
 // cv::solvePnP methods allocate inside OpenCV; their counts are printed only.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -15,48 +13,7 @@
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"
 
-extern "C" {
-void *__libc_malloc(size_t);
-void *__libc_calloc(size_t, size_t);
-void *__libc_realloc(void *, size_t);
-void *__libc_memalign(size_t, size_t);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void note(size_t) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-extern "C" {
-void *malloc(size_t n) {
-  note(n);
-  return __libc_malloc(n);
-}
-void *calloc(size_t a, size_t b) {
-  note(a * b);
-  return __libc_calloc(a, b);
-}
-void *realloc(void *p, size_t n) {
-  note(n);
-  return __libc_realloc(p, n);
-}
-int posix_memalign(void **out, size_t align, size_t n) {
-  note(n);
-  *out = __libc_memalign(align, n);
-  return *out ? 0 : ENOMEM;
-}
-void *aligned_alloc(size_t align, size_t n) {
-  note(n);
-  return __libc_memalign(align, n);
-}
-void *memalign(size_t align, size_t n) {
-  note(n);
-  return __libc_memalign(align, n);
-}
-}
+#include "malloc_counter.h"
 
 using namespace haptic::pose;
 
@@ -88,11 +45,9 @@ long allocations_per_run(PoseMethod method, AngularVelocityMode mode, int *valid
     }
   };
   for (int f = 0; f < 5; ++f) step(f);  // warm-up
-  g_allocations = 0;
-  g_counting = true;
+  malloc_counter::start();
   for (int f = 5; f < 40; ++f) step(f);
-  g_counting = false;
-  return g_allocations.load();
+  return malloc_counter::stop().allocations;
 }
 
 }  // namespace

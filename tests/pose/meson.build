@@ -1,6 +1,9 @@
 # tests/pose: the 6DOF pose stage (src/pose) against the synthetic cube's truth.
-foreach t : ['euler', 'posit', 'pose_estimator', 'pose_velocity', 'model_file', 'alloc']
+# The allocation tests interpose malloc, which a sanitizer's runtime owns.
+alloc_tests = get_option('b_sanitize') == 'none' ? ['alloc'] : []
+foreach t : ['euler', 'posit', 'pose_estimator', 'pose_velocity', 'model_file'] + alloc_tests
   exe = executable('pose-' + t, t + '_test.cpp',
+    include_directories : tests_common_inc,
     dependencies : [haptic_pose_dep, haptic_synth_dep, gtest_dep])
   test('pose-' + t, exe, env : test_env, suite : 'pose', timeout : 120)
 endforeach

@@ -9,7 +9,6 @@
 // there must be none, and the minor page faults per frame must be ~0.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
 #include <sys/resource.h>
 #include <opencv2/core.hpp>
@@ -19,63 +18,17 @@
 #include "gain_law.h"
 #include "synth/scene.h"
 
-extern "C" {
-void *__libc_malloc(size_t);
-void *__libc_calloc(size_t, size_t);
-void *__libc_realloc(void *, size_t);
-void *__libc_memalign(size_t, size_t);
-}
+#include "malloc_counter.h"
 
 namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-std::atomic<long> large_allocations{0};  // ≥ 64 KiB: frame-sized, page-faulting
-std::atomic<long> bytes{0};
-constexpr size_t kLarge = 64 * 1024;
-bool abort_on_first = std::getenv("ALLOC_TEST_ABORT") != nullptr;  // for gdb: where is it?
-void count(size_t n) {
-  if (counting.load(std::memory_order_relaxed)) {
-    allocations.fetch_add(1);
-    bytes.fetch_add(static_cast<long>(n));
-    if (n >= kLarge) large_allocations.fetch_add(1);
-    if (abort_on_first && n >= kLarge) abort();
-  }
-}
-}  // namespace
-
-extern "C" {
-void *malloc(size_t n) {
-  count(n);
-  return __libc_malloc(n);
-}
-void *calloc(size_t a, size_t b) {
-  count(a * b);
-  return __libc_calloc(a, b);
-}
-void *realloc(void *p, size_t n) {
-  count(n);
-  return __libc_realloc(p, n);
-}
-int posix_memalign(void **out, size_t align, size_t n) {
-  count(n);
-  *out = __libc_memalign(align, n);
-  return *out ? 0 : ENOMEM;
-}
-void *aligned_alloc(size_t align, size_t n) {
-  count(n);
-  return __libc_memalign(align, n);
-}
-void *memalign(size_t align, size_t n) {
-  count(n);
-  return __libc_memalign(align, n);
-}
-}
 
 long minor_faults() {
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
   return ru.ru_minflt;
 }
+
+}  // namespace
 
 TEST(SteadyState, NoFrameSizedAllocationNoPageFaults) {
   cv::setNumThreads(1);  // the element's single-thread budget; workers allocate job records
@@ -105,15 +58,15 @@ TEST(SteadyState, NoFrameSizedAllocationNoPageFaults) {
   for (int i = 0; i < 5; ++i) step(i);  // warm-up: buffers grow to size
   const int measured = sp.n_frames - 5;
   const long faults_before = minor_faults();
-  counting = true;
+  malloc_counter::start();
   cv::Vec3d f;
   for (int i = 5; i < sp.n_frames; ++i) f = step(i);
-  counting = false;
+  const malloc_counter::Counts heap = malloc_counter::stop();
   const long faults = minor_faults() - faults_before;
   std::printf("%d frames: %ld allocations (%ld bytes, %ld large), %ld minor faults\n", measured,
-              allocations.load(), bytes.load(), large_allocations.load(), faults);
-  EXPECT_EQ(large_allocations.load(), 0);
-  EXPECT_LT(bytes.load() / measured, 128 * 1024) << "bytes allocated per frame";
+              heap.allocations, heap.bytes, heap.large, faults);
+  EXPECT_EQ(heap.large, 0);
+  EXPECT_LT(heap.bytes / measured, 128 * 1024) << "bytes allocated per frame";
   EXPECT_LT(static_cast<double>(faults) / measured, 1.0) << "minor page faults per frame";
   EXPECT_GT(cv::norm(f), 0.0);
   EXPECT_EQ(tracker.detections(), 1u);
