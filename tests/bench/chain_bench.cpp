@@ -43,10 +43,16 @@ struct Sample {
   double faults_per_frame;
 };
 
+// Median time and median faults, each over the runs on its own.
 Sample median(std::vector<Sample> v) {
   std::sort(v.begin(), v.end(),
             [](const Sample &a, const Sample &b) { return a.ms_per_frame < b.ms_per_frame; });
-  return v[v.size() / 2];
+  Sample m = v[v.size() / 2];
+  std::sort(v.begin(), v.end(), [](const Sample &a, const Sample &b) {
+    return a.faults_per_frame < b.faults_per_frame;
+  });
+  m.faults_per_frame = v[v.size() / 2].faults_per_frame;
+  return m;
 }
 
 // Runs a gst-launch description to EOS; returns wall ms per frame.
@@ -175,25 +181,45 @@ int main(int argc, char **argv) {
     const std::string cmd = gen + " -q --scene pan --size " + size + " --frames " +
                             std::to_string(frames) + " -o " + file;
     if (std::system(cmd.c_str()) != 0) return 1;
+    // The same scene twice as long: the difference of the two runs is the
+    // steady state, without each pipeline's start-up (plugin, first-frame
+    // buffers) spread over its frames.
+    const std::string file2 = dir + "/pan2-" + size + ".webm";
+    const std::string cmd2 = gen + " -q --scene pan --size " + size + " --frames " +
+                             std::to_string(2 * frames) + " -o " + file2;
+    if (std::system(cmd2.c_str()) != 0) return 1;
     const std::string src = "filesrc location=" + file + " ! decodebin ! ";
-    std::vector<Sample> dec, chain, ours, naive;
+    const std::string src2 = "filesrc location=" + file2 + " ! decodebin ! ";
+    const std::string chain_tail = "featuretrack ! flowvelocity ! fakesink sync=false";
+    std::vector<Sample> dec, chain, dec2, chain2, ours, naive;
     const std::vector<cv::Mat> gray = decode_gray(file);
     for (int r = 0; r < repeats; ++r) {
       dec.push_back(run_pipeline(src + "fakesink sync=false", frames));
-      chain.push_back(
-          run_pipeline(src + "featuretrack ! flowvelocity ! fakesink sync=false", frames));
+      chain.push_back(run_pipeline(src + chain_tail, frames));
+      dec2.push_back(run_pipeline(src2 + "fakesink sync=false", 2 * frames));
+      chain2.push_back(run_pipeline(src2 + chain_tail, 2 * frames));
       cv::setNumThreads(1);
       ours.push_back(run_ours(gray));
       naive.push_back(run_naive(gray));
       cv::setNumThreads(-1);
     }
     const Sample d = median(dec), c = median(chain), o = median(ours), nv = median(naive);
+    // Per frame of the second half: (2N·x2 − N·x1) / N.
+    auto steady = [&](const Sample &one, const Sample &two) {
+      return Sample{2 * two.ms_per_frame - one.ms_per_frame,
+                    2 * two.faults_per_frame - one.faults_per_frame};
+    };
+    const Sample ds = steady(d, median(dec2)), cs = steady(c, median(chain2));
     std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "decode only (pipeline)", d.ms_per_frame,
                 d.faults_per_frame, "1.00");
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "decode + featuretrack ! flowvelocity",
                 c.ms_per_frame, c.faults_per_frame, c.ms_per_frame / d.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12s %9s\n", size, "  elements' share (difference)",
                 c.ms_per_frame - d.ms_per_frame, "", "");
+    std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "  steady state: decode only",
+                ds.ms_per_frame, ds.faults_per_frame, "1.00");
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "  steady state: decode + elements",
+                cs.ms_per_frame, cs.faults_per_frame, cs.ms_per_frame / ds.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "tracker+velocity, 1 thread (src/)",
                 o.ms_per_frame, o.faults_per_frame, "1.00");
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "naive GFTT+LK every frame, 1 thread",
