@@ -90,9 +90,10 @@ enum {
 struct FeatureTrackState {
   haptic::FeatureTracker tracker;
   haptic::RegionLock lock;
-  cv::Mat packed_luma;  // luma of packed 4:2:2 formats, kept between frames
-  int64_t prev_pts_ns = haptic::kNoTimeNs;
-  bool have_prev = false;      // a previous frame exists for Δt
+  cv::Mat packed_luma;                        // luma of packed 4:2:2 formats, kept between frames
+  int64_t prev_pts_ns = haptic::kNoTimeNs;    // time of the previous frame, for Δt
+  int64_t prev_stamp_ns = haptic::kNoTimeNs;  // its PTS as it came
+  bool have_prev = false;                     // a previous frame exists for Δt
   bool lock_released = false;  // lock mode: let go (lost or asked), wait for a new pick
   bool warned_no_features = false;
   haptic::IntervalSource last_source = haptic::IntervalSource::Pts;
@@ -161,6 +162,7 @@ static void reset_tracking(GstFeatureTrack *self, const char *why) {
   self->state->lock.release();
   self->state->lock_released = false;
   self->state->prev_pts_ns = haptic::kNoTimeNs;
+  self->state->prev_stamp_ns = haptic::kNoTimeNs;
   self->state->have_prev = false;
 }
 
@@ -389,7 +391,15 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
                            st->prev_pts_ns, pts_ns, haptic::interval_source_name(dt.source));
       st->last_source = dt.source;
     }
-    st->prev_pts_ns = pts_ns;
+    // A duplicated or missing stamp: this frame's time is the previous one
+    // plus the Δt used, so the next good stamp measures one interval, not
+    // all the frames since the last good one. A stamp going backwards or
+    // jumping starts a new time line from itself.
+    const bool stamp_unusable = pts_ns < 0 || pts_ns == st->prev_stamp_ns;
+    st->prev_pts_ns = st->have_prev && stamp_unusable && st->prev_pts_ns >= 0
+                          ? st->prev_pts_ns + dt.dt_ns
+                          : pts_ns;
+    st->prev_stamp_ns = pts_ns;
     st->have_prev = true;
 
     GstHapticTracksMeta *meta =

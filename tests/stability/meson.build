@@ -1,0 +1,10 @@
+# tests/stability: the catalogue of stiff and extreme cases and bad input
+# (issue 7), one test per case, each named for its case, grouped by room.
+# meson test -C build --suite stability
+stability_gst_deps = [gst_dep, gstvideo_dep, dependency('gstreamer-app-1.0'), gstcheck_dep,
+                      hapticmeta_dep, haptic_synth_dep, dependency('gtest', main : false)]
+
+stability_video = executable('stability-video', 'video_test.cpp',
+  dependencies : stability_gst_deps)
+test('stability-video', stability_video, args : [hapticgen], env : test_env,
+  suite : 'stability', timeout : 120, depends : [gsthaptic, hapticgen])
