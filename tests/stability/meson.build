@@ -8,3 +8,8 @@ stability_video = executable('stability-video', 'video_test.cpp',
   dependencies : stability_gst_deps)
 test('stability-video', stability_video, args : [hapticgen], env : test_env,
   suite : 'stability', timeout : 120, depends : [gsthaptic, hapticgen])
+
+stability_numbers = executable('stability-numbers', 'numbers_test.cpp',
+  dependencies : stability_gst_deps + [haptic_core_dep, haptic_pose_dep])
+test('stability-numbers', stability_numbers, env : test_env,
+  suite : 'stability', timeout : 60, depends : [gsthaptic])
