@@ -54,6 +54,16 @@ bool finite(const cv::Vec3d &v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// The SH4 amp echoes the DA values of the OUT packet in bytes 0-15 of its
+// answer (SPEC). An answer that does not is garbage (line noise, another
+// device, a confused controller): its encoder counts are not to be trusted,
+// and one such packet let into the 16-bit extension would move the pose by
+// up to half a metre.
+bool echoes(const Packet &out, const InReport &in) noexcept {
+  DaValues sent;
+  return parse_out(out, &sent) && sent == in.da_echo;
+}
+
 }  // namespace
 
 ServoConfig ServoConfig::for_frame(const FramePreset &frame) {
@@ -125,6 +135,10 @@ bool Servo::start(std::string *error) {
                "): " + transport_->error_message());
   InReport r;
   parse_in(in_, &r);
+  if (!echoes(out_, r))
+    return say(
+        "The SPIDAR-G's first answer makes no sense (its DA echo is not what was sent): "
+        "is this an SH4 amp (0x0CEC:0x0205)? Replug it.");
   encoders_.reset(r.encoder);
   // SPEC calibration: the grip is held at the centre when the servo starts.
   kin_.calibrate(encoders_.counts());
@@ -383,11 +397,16 @@ void Servo::run() noexcept {
       st.latency_max_ns = std::max(st.latency_max_ns, lat);
       pending_handed_ns = 0;
     }
-    const TransportStatus status = transport_->exchange(out_, &in_);
+    TransportStatus status = transport_->exchange(out_, &in_);
+    InReport r;
+    bool garbage = false;
+    if (status == TransportStatus::kOk) {
+      parse_in(in_, &r);
+      garbage = !echoes(out_, r);
+      if (garbage) status = TransportStatus::kIoError;  // dropped: the pose stays the last good one
+    }
     if (status == TransportStatus::kOk) {
       consecutive_errors = 0;
-      InReport r;
-      parse_in(in_, &r);
       StringLengths lengths;
       kin_.lengths_from_counts(encoders_.update(r.encoder), &lengths);
       const int64_t read_ns = now_ns();
@@ -414,8 +433,11 @@ void Servo::run() noexcept {
       if (status == TransportStatus::kNoDevice ||
           consecutive_errors >= cfg_.max_consecutive_errors) {
         std::string m =
-            status == TransportStatus::kNoDevice
-                ? transport_->error_message()
+            status == TransportStatus::kNoDevice ? transport_->error_message()
+            : garbage
+                ? "The SPIDAR-G's answers make no sense (" + std::to_string(consecutive_errors) +
+                      " in a row whose DA echo is not what was sent): is this an SH4 amp "
+                      "(0x0CEC:0x0205)? Replug it."
                 : "The SPIDAR-G stopped answering (" + std::to_string(consecutive_errors) +
                       " failed exchanges in a row, last: " + transport_status_name(status) +
                       "): " + transport_->error_message();

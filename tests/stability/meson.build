@@ -13,3 +13,8 @@ stability_numbers = executable('stability-numbers', 'numbers_test.cpp',
   dependencies : stability_gst_deps + [haptic_core_dep, haptic_pose_dep])
 test('stability-numbers', stability_numbers, env : test_env,
   suite : 'stability', timeout : 60, depends : [gsthaptic])
+
+stability_device = executable('stability-device', 'device_test.cpp',
+  dependencies : [haptic_spidar_dep, gtest_dep])
+test('stability-device', stability_device, env : test_env,
+  suite : 'stability', timeout : 60, is_parallel : false)
