@@ -77,10 +77,9 @@ struct SceneParams {
 // cube (Cube); ids 1..n are params.objects in order.
 struct ObjectTruth {
   int id = 0;
-  cv::Rect2d box_px;  // where it is in frame `index` (the whole frame for id 0 of a plane)
-  cv::Vec2d
-      velocity_px_s;  // chord velocity over [index-1, index] of its reference point
-                      // (box centre; the image centre for a plane; projected centre for the cube)
+  cv::Rect2d box_px;        // where it is in frame `index` (the whole frame for id 0 of a plane)
+  cv::Vec2d velocity_px_s;  // chord velocity over [index-1, index] of its reference point
+      // (box centre; the image centre for a plane; projected centre for the cube)
   double rotation_rad_s = 0.0;  // in-plane angle rate over the interval (Rotate, Zoom)
   double zoom_per_s = 0.0;      // log scale rate over the interval (Rotate, Zoom)
 };

@@ -40,10 +40,10 @@ typedef struct {
 /* Degrees of freedom, as bits of a validity mask. */
 typedef enum {
   GST_HAPTIC_DOF_NONE = 0,
-  GST_HAPTIC_DOF_X = 1 << 0,   /* linear x (motion) or force x */
+  GST_HAPTIC_DOF_X = 1 << 0, /* linear x (motion) or force x */
   GST_HAPTIC_DOF_Y = 1 << 1,
   GST_HAPTIC_DOF_Z = 1 << 2,
-  GST_HAPTIC_DOF_RX = 1 << 3,  /* angular x (motion) or torque x */
+  GST_HAPTIC_DOF_RX = 1 << 3, /* angular x (motion) or torque x */
   GST_HAPTIC_DOF_RY = 1 << 4,
   GST_HAPTIC_DOF_RZ = 1 << 5,
 } GstHapticDof;
@@ -61,18 +61,18 @@ typedef enum {
 } GstHapticTrackStatus;
 
 typedef struct {
-  guint32 id;     /* stable for the life of the feature */
-  guint32 age;    /* frames it has been followed */
+  guint32 id;            /* stable for the life of the feature */
+  guint32 age;           /* frames it has been followed */
   gfloat prev_x, prev_y; /* px, previous frame */
-  gfloat x, y;    /* px, this frame */
-  guint8 status;  /* GstHapticTrackStatus */
+  gfloat x, y;           /* px, this frame */
+  guint8 status;         /* GstHapticTrackStatus */
   guint8 reserved[3];
 } GstHapticTrack;
 
 typedef struct {
   GstMeta meta;
-  GstHapticRect roi;    /* px, the region features were taken from */
-  GstClockTime dt;      /* ns between the previous frame and this one, or GST_CLOCK_TIME_NONE */
+  GstHapticRect roi; /* px, the region features were taken from */
+  GstClockTime dt;   /* ns between the previous frame and this one, or GST_CLOCK_TIME_NONE */
   guint n_tracks;
   GstHapticTrack *tracks; /* n_tracks entries, owned by the meta */
 } GstHapticTracksMeta;
@@ -101,9 +101,9 @@ typedef struct {
   gdouble angular[3]; /* rad/s */
   guint valid;        /* GstHapticDof bits */
   GstHapticUnits units;
-  guint n_samples;    /* features (or points) behind the estimate */
-  GstHapticRect roi;  /* px */
-  GstClockTime dt;    /* ns over which it was measured, or GST_CLOCK_TIME_NONE */
+  guint n_samples;   /* features (or points) behind the estimate */
+  GstHapticRect roi; /* px */
+  GstClockTime dt;   /* ns over which it was measured, or GST_CLOCK_TIME_NONE */
 } GstHapticMotionMeta;
 
 GType gst_haptic_motion_meta_api_get_type(void);
