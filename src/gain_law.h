@@ -2,7 +2,8 @@
 //
 //   linear  eq. (3)–(5), (36)–(41): F = k·V, k = Fmax / Vmax(T), where Vmax(T)
 //           is the running maximum of |V| seen so far (reset on flush/seek).
-//   arctan  eq. (7), (12), (44), (45): F = (2·Fmax/π)·atan(α·V).
+//   arctan  eq. (7), (12), (44), (45): F = (2·Fmax/π)·atan(α·V), the
+//           nonlinear F = f(V) of eq. (6), (11), (42), (43) with f = atan.
 //
 // The thesis writes both laws for a scalar V. For a vector we apply them to
 // the magnitude and keep the direction (default), so the felt direction is the

@@ -54,6 +54,10 @@ EulerAngles euler_from_rotation(const cv::Matx33d &r, const cv::Vec3d *previous_
     out.theta_rad = cv::Vec3d(theta_x, theta_y, theta_z);
     return out;
   }
+  // eq. (20)-(22) write R out with a..f = cos/sin of θx, θy, θz; then
+  // r21 = −bc, r22 = ac give b/a = −r21/r22, eq. (23)/(24) → (25);
+  // r20 = d gives d/c = (r20/r22)·cos θx, eq. (26)/(27) → (28);
+  // r10 = −cf, r00 = ce give f/e = −r10/r00, eq. (29)/(30) → (31).
   const double theta_x = std::atan2(-r(2, 1), r(2, 2));  // eq. (25)
   const double theta_y = std::atan2(sin_y, cos_y);       // eq. (28)
   const double theta_z = std::atan2(-r(1, 0), r(0, 0));  // eq. (31)
