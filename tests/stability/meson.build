@@ -18,3 +18,8 @@ stability_device = executable('stability-device', 'device_test.cpp',
   dependencies : [haptic_spidar_dep, gtest_dep])
 test('stability-device', stability_device, env : test_env,
   suite : 'stability', timeout : 60, is_parallel : false)
+
+stability_bad_input = executable('stability-bad-input', 'bad_input_test.cpp',
+  dependencies : stability_gst_deps)
+test('stability-bad-input', stability_bad_input, args : [hapticgen, hapticplay], env : test_env,
+  suite : 'stability', timeout : 120, depends : [gsthaptic, hapticgen, hapticplay])
