@@ -23,3 +23,12 @@ stability_bad_input = executable('stability-bad-input', 'bad_input_test.cpp',
   dependencies : stability_gst_deps)
 test('stability-bad-input', stability_bad_input, args : [hapticgen, hapticplay], env : test_env,
   suite : 'stability', timeout : 120, depends : [gsthaptic, hapticgen, hapticplay])
+
+# Short IN packets need a USB transfer: the libusb transport against a
+# umockdev-emulated SH4 amp, under umockdev-wrapper (as tests/spidar).
+if umockdev_dep.found() and find_program('umockdev-wrapper', required : false).found()
+  stability_device_usb = executable('stability-device-usb', 'device_usb_test.cpp',
+    dependencies : [haptic_spidar_dep, gtest_dep, umockdev_dep])
+  test('stability-device-usb', find_program('umockdev-wrapper'), args : [stability_device_usb],
+    env : test_env, suite : 'stability', timeout : 60, is_parallel : false)
+endif
