@@ -180,7 +180,10 @@ TEST(Device, EncoderWrapBothWaysEveryFewTicks) {
   // Every string crosses its wrap twice a shake, 25 shakes a second.
   EXPECT_GT(rig.link->wraps_up(), 100) << "the case is not exercised";
   EXPECT_GT(rig.link->wraps_down(), 100) << "the case is not exercised";
-  EXPECT_LT(worst, 2e-4) << "the reported grip left the true one";
+  // The grip moves up to 0.16 mm a tick, so grip() and the sim's snapshot,
+  // read a tick or two apart, differ by that much; one wrong wrap would be
+  // 65536 pulses, over a metre of string.
+  EXPECT_LT(worst, 1e-3) << "the reported grip left the true one";
 }
 
 // Random bytes in place of every 7th IN packet for half a second: the pose
