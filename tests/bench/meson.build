@@ -8,3 +8,4 @@ if import('fs').exists('spidar/meson.build')
   subdir('spidar')
 endif
 subdir('report')
+subdir('soak')
