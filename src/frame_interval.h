@@ -28,8 +28,11 @@ struct FrameInterval {
 // missing). duration_ns, frame_period_ns: fallbacks (kNoTimeNs or <= 0 if
 // unknown). max_gap_ns: a PTS difference larger than this is a jump in the
 // time line, not the time between two neighbouring frames, and falls back too.
+// min_dt_ns: a difference smaller than this (stamps 1 ns apart, say) is a
+// broken stamp, not a frame interval: dividing a few px by it would claim
+// billions of px/s (and lift the linear law's running Vmax for good).
 FrameInterval frame_interval(int64_t prev_pts_ns, int64_t pts_ns, int64_t duration_ns,
-                             int64_t frame_period_ns, int64_t max_gap_ns);
+                             int64_t frame_period_ns, int64_t max_gap_ns, int64_t min_dt_ns = 0);
 
 const char *interval_source_name(IntervalSource s);
 

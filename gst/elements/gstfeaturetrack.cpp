@@ -336,6 +336,9 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
   // A PTS step of more than ten frames (or 2 s at unknown rate) is a jump in
   // the time line, not the time between two neighbouring frames.
   const int64_t max_gap_ns = period_ns > 0 ? 10 * period_ns : 2 * static_cast<int64_t>(GST_SECOND);
+  // A step of less than a tenth of a frame (or 1 ms at unknown rate) is a
+  // broken stamp, not the time between two frames.
+  const int64_t min_dt_ns = period_ns > 0 ? period_ns / 10 : static_cast<int64_t>(GST_MSECOND);
 
   GstFlowReturn ret = GST_FLOW_OK;
   try {
@@ -383,7 +386,8 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
     // Δt for eq. (1)/(9): from the PTS, with the fallbacks of frame_interval().
     haptic::FrameInterval dt{0, haptic::IntervalSource::None};
     if (st->have_prev) {
-      dt = haptic::frame_interval(st->prev_pts_ns, pts_ns, duration_ns, period_ns, max_gap_ns);
+      dt = haptic::frame_interval(st->prev_pts_ns, pts_ns, duration_ns, period_ns, max_gap_ns,
+                                  min_dt_ns);
       if (dt.source != haptic::IntervalSource::Pts && dt.source != st->last_source)
         GST_WARNING_OBJECT(self,
                            "time stamps unusable for Δt (previous %" G_GINT64_FORMAT

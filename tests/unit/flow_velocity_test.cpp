@@ -83,6 +83,12 @@ TEST(FrameInterval, PtsFirstThenFallbacksInOrder) {
   // A jump by an hour is not the time between two neighbouring frames.
   r = frame_interval(0, 3'600'000'000'000, 40'000'000, kNoTimeNs, gap);
   EXPECT_EQ(r.source, IntervalSource::Duration);
+  // Stamps 1 ns apart are broken, not a frame interval.
+  r = frame_interval(k30fps_ns, k30fps_ns + 1, 40'000'000, 50'000'000, gap, k30fps_ns / 10);
+  EXPECT_EQ(r.source, IntervalSource::Duration);
+  EXPECT_EQ(r.dt_ns, 40'000'000);
+  r = frame_interval(0, k30fps_ns, 40'000'000, 50'000'000, gap, k30fps_ns / 10);
+  EXPECT_EQ(r.source, IntervalSource::Pts);
   // Nothing usable.
   r = frame_interval(kNoTimeNs, kNoTimeNs, kNoTimeNs, kNoTimeNs, gap);
   EXPECT_EQ(r.source, IntervalSource::None);
