@@ -59,9 +59,13 @@ bool finite(const cv::Vec3d &v) {
 // device, a confused controller): its encoder counts are not to be trusted,
 // and one such packet let into the 16-bit extension would move the pose by
 // up to half a metre.
-bool echoes(const Packet &out, const InReport &in) noexcept {
+// SPEC does not say whether the echo is of this packet or of the one the
+// amp last applied, so either is accepted: real hardware must not be taken
+// for garbage whenever the tensions change.
+bool echoes(const Packet &out, const InReport &in, const DaValues *previous = nullptr) noexcept {
   DaValues sent;
-  return parse_out(out, &sent) && sent == in.da_echo;
+  if (!parse_out(out, &sent)) return false;
+  return sent == in.da_echo || (previous && *previous == in.da_echo);
 }
 
 }  // namespace
@@ -313,6 +317,8 @@ void Servo::run() noexcept {
   Tensions stop_from = tmin;
   StringGeometry geometry;
   kin_.geometry(pose_, &geometry);
+  DaValues previous_da{};  // the DA values of the last packet sent
+  bool have_previous_da = false;
 
   int64_t deadline = now_ns();
   int64_t prev_wake = 0;
@@ -399,12 +405,15 @@ void Servo::run() noexcept {
     }
     TransportStatus status = transport_->exchange(out_, &in_);
     InReport r;
+    DaValues this_da;
     bool garbage = false;
     if (status == TransportStatus::kOk) {
       parse_in(in_, &r);
-      garbage = !echoes(out_, r);
+      garbage = !echoes(out_, r, have_previous_da ? &previous_da : nullptr);
       if (garbage) status = TransportStatus::kIoError;  // dropped: the pose stays the last good one
     }
+    have_previous_da = parse_out(out_, &this_da);
+    previous_da = this_da;
     if (status == TransportStatus::kOk) {
       consecutive_errors = 0;
       StringLengths lengths;
