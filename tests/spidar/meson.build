@@ -22,6 +22,7 @@ test('spidar-servo',
 umockdev_wrapper = find_program('umockdev-wrapper', required : false)
 if umockdev_dep.found() and umockdev_wrapper.found()
   spidar_usb_test = executable('test-spidar-usb', 'test_usb_transport.cpp',
+    include_directories : tests_common_inc,
     dependencies : [haptic_spidar_dep, gtest_dep, umockdev_dep])
   test('spidar-usb', umockdev_wrapper, args : [spidar_usb_test],
     env : test_env, timeout : 120, suite : 'spidar', is_parallel : false)

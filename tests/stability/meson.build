@@ -28,6 +28,7 @@ test('stability-bad-input', stability_bad_input, args : [hapticgen, hapticplay],
 # umockdev-emulated SH4 amp, under umockdev-wrapper (as tests/spidar).
 if umockdev_dep.found() and find_program('umockdev-wrapper', required : false).found()
   stability_device_usb = executable('stability-device-usb', 'device_usb_test.cpp',
+    include_directories : tests_common_inc,
     dependencies : [haptic_spidar_dep, gtest_dep, umockdev_dep])
   test('stability-device-usb', find_program('umockdev-wrapper'), args : [stability_device_usb],
     env : test_env, suite : 'stability', timeout : 60, is_parallel : false)
