@@ -21,6 +21,6 @@ static gboolean plugin_init(GstPlugin *plugin) {
 
 #define PACKAGE "gst-haptic"
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, haptic,
-                  "Haptic rendering of the motion in video (featuretrack, flowvelocity, "
-                  "posit-pose, gaincontrol, spidarsink)",
+                  "Haptic rendering of the motion in video: featuretrack, flowvelocity, "
+                  "posit-pose, gaincontrol, hapticoverlay, spidarsink",
                   plugin_init, "0.1.0", "LGPL", "gst-haptic", "https://github.com/gst-haptic")
