@@ -27,6 +27,12 @@ if [[ ${1:-} == --sanitize ]]; then
   export ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   extra=(--no-suite fuzz --no-suite report)
+  # Scanning the plugins into a new registry leaks in GLib/GStreamer (the
+  # scan runs in-process here): build the registry once with leak checks off,
+  # so that every test after it checks our code.
+  rm -f "$builddir/tests/registry.bin"
+  ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0 \
+    meson test -C "$builddir" --no-rebuild gst-meta >/dev/null || true
 fi
 echo "==> meson test in $builddir/"
 status=0
