@@ -19,27 +19,33 @@ bool is_number(const cv::FileNode &n) {
   return n.isInt() || n.isReal();
 }
 
+// An opencv-matrix map node into *m. The declared shape is checked before
+// OpenCV allocates it: found by fuzzing, "rows: 1000000000" would otherwise
+// ask for gigabytes.
+bool read_matrix_node(const cv::FileNode &node, cv::Mat *m, std::string *why) {
+  constexpr int kMaxRows = 100000;
+  const cv::FileNode rows_node = node["rows"], cols_node = node["cols"];
+  if (!rows_node.isInt() || !cols_node.isInt() || int(rows_node) < 0 || int(rows_node) > kMaxRows ||
+      int(cols_node) < 1 || int(cols_node) > 16) {
+    *why =
+        "an opencv-matrix needs whole rows (0.." + std::to_string(kMaxRows) + ") and cols (1..16)";
+    return false;
+  }
+  try {
+    node >> *m;
+  } catch (const cv::Exception &e) {
+    *why = "not a readable matrix (" + e.err + ")";
+    return false;
+  }
+  return true;
+}
+
 // Reads `name` as an N×cols matrix of numbers, from an opencv-matrix or a
 // sequence of rows. On failure *why says what is wrong (without the name).
 bool read_rows(const cv::FileNode &node, int cols, cv::Mat *out, std::string *why) {
   cv::Mat m;
   if (node.isMap()) {
-    // Check the declared shape before OpenCV allocates it: found by fuzzing,
-    // "rows: 1000000000" would otherwise ask for gigabytes.
-    constexpr int kMaxRows = 100000;
-    const cv::FileNode rows_node = node["rows"], cols_node = node["cols"];
-    if (!rows_node.isInt() || !cols_node.isInt() || int(rows_node) < 0 ||
-        int(rows_node) > kMaxRows || int(cols_node) < 1 || int(cols_node) > 16) {
-      *why = "an opencv-matrix needs whole rows (0.." + std::to_string(kMaxRows) +
-             ") and cols (1..16)";
-      return false;
-    }
-    try {
-      node >> m;
-    } catch (const cv::Exception &e) {
-      *why = "not a readable matrix (" + e.err + ")";
-      return false;
-    }
+    if (!read_matrix_node(node, &m, why)) return false;
     if (m.empty()) {
       *why = "a map that is not an opencv-matrix";
       return false;
@@ -99,22 +105,7 @@ bool read_numbers(const cv::FileNode &node, int count, bool scalar_ok, std::vect
   }
   cv::Mat m;
   if (node.isMap()) {
-    // Check the declared shape before OpenCV allocates it: found by fuzzing,
-    // "rows: 1000000000" would otherwise ask for gigabytes.
-    constexpr int kMaxRows = 100000;
-    const cv::FileNode rows_node = node["rows"], cols_node = node["cols"];
-    if (!rows_node.isInt() || !cols_node.isInt() || int(rows_node) < 0 ||
-        int(rows_node) > kMaxRows || int(cols_node) < 1 || int(cols_node) > 16) {
-      *why = "an opencv-matrix needs whole rows (0.." + std::to_string(kMaxRows) +
-             ") and cols (1..16)";
-      return false;
-    }
-    try {
-      node >> m;
-    } catch (const cv::Exception &e) {
-      *why = "not a readable matrix (" + e.err + ")";
-      return false;
-    }
+    if (!read_matrix_node(node, &m, why)) return false;
     if (int(m.total() * m.channels()) != count) {
       *why = "holds " + std::to_string(m.total() * m.channels()) + " numbers, expected " +
              std::to_string(count);
