@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "feature_tracker.h"
+#include "pipeline_run.h"
 #include "flow_velocity.h"
 #include "synth/scene.h"
 
@@ -32,11 +33,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-long minor_faults() {
-  rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
-  return ru.ru_minflt;
-}
+using bench::minor_faults;
 
 struct Sample {
   double ms_per_frame;
@@ -55,30 +52,10 @@ Sample median(std::vector<Sample> v) {
   return m;
 }
 
-// Runs a gst-launch description to EOS; returns wall ms per frame.
+// Runs a gst-launch description to EOS; returns wall ms and faults per frame.
 Sample run_pipeline(const std::string &desc, int frames) {
-  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
-  if (!p) {
-    std::fprintf(stderr, "cannot build: %s\n", desc.c_str());
-    std::exit(1);
-  }
-  const long f0 = minor_faults();
-  const auto t0 = Clock::now();
-  gst_element_set_state(p, GST_STATE_PLAYING);
-  GstBus *bus = gst_element_get_bus(p);
-  GstMessage *m = gst_bus_timed_pop_filtered(
-      bus, 300 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
-  const auto t1 = Clock::now();
-  if (!m || GST_MESSAGE_TYPE(m) != GST_MESSAGE_EOS) {
-    std::fprintf(stderr, "pipeline failed: %s\n", desc.c_str());
-    std::exit(1);
-  }
-  gst_message_unref(m);
-  gst_element_set_state(p, GST_STATE_NULL);
-  gst_object_unref(bus);
-  gst_object_unref(p);
-  return {std::chrono::duration<double, std::milli>(t1 - t0).count() / frames,
-          static_cast<double>(minor_faults() - f0) / frames};
+  const bench::PipelineRun r = bench::run_to_eos(desc, "bench-chain");
+  return {r.wall_ms / frames, static_cast<double>(r.minor_faults) / frames};
 }
 
 std::vector<cv::Mat> decode_gray(const std::string &file) {

@@ -6,6 +6,7 @@
 // (spidarsink device=record), so nothing waits for a clock or a device.
 //
 // Writes chain.csv.
+#include "../pipeline_run.h"
 #include <gst/gst.h>
 
 #include <cstdio>
@@ -18,30 +19,8 @@
 namespace report {
 namespace {
 
-// Runs a gst-launch description to EOS; returns wall seconds.
 double run_pipeline_s(const std::string &desc) {
-  GError *error = nullptr;
-  GstElement *p = gst_parse_launch(desc.c_str(), &error);
-  if (!p || error) {
-    std::fprintf(stderr, "bench-report: cannot build '%s': %s\n", desc.c_str(),
-                 error ? error->message : "?");
-    std::exit(1);
-  }
-  const auto t0 = Clock::now();
-  gst_element_set_state(p, GST_STATE_PLAYING);
-  GstBus *bus = gst_element_get_bus(p);
-  GstMessage *m = gst_bus_timed_pop_filtered(
-      bus, 300 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
-  const auto t1 = Clock::now();
-  if (!m || GST_MESSAGE_TYPE(m) != GST_MESSAGE_EOS) {
-    std::fprintf(stderr, "bench-report: pipeline failed: %s\n", desc.c_str());
-    std::exit(1);
-  }
-  gst_message_unref(m);
-  gst_element_set_state(p, GST_STATE_NULL);
-  gst_object_unref(bus);
-  gst_object_unref(p);
-  return elapsed_ms(t0, t1) / 1e3;
+  return bench::run_to_eos(desc, "bench-report").wall_ms / 1e3;
 }
 
 void generate(const Options &o, const std::string &args, const std::string &file) {
