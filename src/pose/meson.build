@@ -9,10 +9,10 @@ haptic_pose = static_library('hapticpose',
     'pose_velocity.cpp',
   ),
   include_directories : core_inc,
-  dependencies : [opencv_dep],
+  dependencies : [opencv_dep, threads_dep],
   pic : true)
 
 haptic_pose_dep = declare_dependency(
   link_with : haptic_pose,
   include_directories : core_inc,
-  dependencies : [opencv_dep])
+  dependencies : [opencv_dep, threads_dep])

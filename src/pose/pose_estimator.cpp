@@ -1,9 +1,14 @@
 #include "pose/pose_estimator.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <fstream>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <opencv2/calib3d.hpp>
 
@@ -160,16 +165,45 @@ bool read_model_file(const std::string &path, ModelFile *out, std::string *error
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos) return fail("", "is empty");
   if (text[first] != '%' && text[first] != '<' && text[first] != '{') text = "%YAML:1.0\n" + text;
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-      return fail("", "is not a valid OpenCV YAML/JSON/XML file");
-  } catch (const cv::Exception &e) {
-    return fail("", "is not a valid OpenCV YAML/JSON/XML file (" + e.err + ")");
-  } catch (const std::exception &e) {
-    // Found by fuzzing: the parser can also throw std::length_error.
-    return fail("", std::string("is not a valid OpenCV YAML/JSON/XML file (") + e.what() + ")");
+  // OpenCV 4.6's YAML parser loops forever on some malformed input (found by
+  // fuzzing: tests/fuzz/corpus/model_file/hang-*). Parse on a worker thread
+  // and give up after a deadline: a bad file must stop the pipeline with a
+  // message, never hang it. (A parse that hangs keeps its thread; it is
+  // detached and owns its own state.)
+  struct Parse {
+    std::mutex mutex;
+    std::condition_variable done_cv;
+    bool done = false;
+    bool opened = false;
+    std::string error;
+    cv::FileStorage fs;
+  };
+  auto parse = std::make_shared<Parse>();
+  std::thread([parse, text = std::move(text)] {
+    bool opened = false;
+    std::string err;
+    try {
+      opened = parse->fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    } catch (const cv::Exception &e) {
+      err = e.err;
+    } catch (const std::exception &e) {
+      err = e.what();  // found by fuzzing: the parser can throw std::length_error
+    }
+    std::lock_guard<std::mutex> g(parse->mutex);
+    parse->opened = opened;
+    parse->error = err;
+    parse->done = true;
+    parse->done_cv.notify_all();
+  }).detach();
+  {
+    std::unique_lock<std::mutex> g(parse->mutex);
+    if (!parse->done_cv.wait_for(g, std::chrono::seconds(2), [&] { return parse->done; }))
+      return fail("", "could not be parsed (OpenCV's parser did not finish within 2 s)");
   }
+  if (!parse->opened)
+    return fail("", "is not a valid OpenCV YAML/JSON/XML file" +
+                        (parse->error.empty() ? std::string() : " (" + parse->error + ")"));
+  const cv::FileStorage &fs = parse->fs;
   // Found by fuzzing (tests/fuzz): a top level that is not a map makes
   // FileStorage::operator[] throw; so can odd node types further down.
   if (!fs.root().isMap())
