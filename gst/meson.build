@@ -1,5 +1,3 @@
 subdir('libs/gst/haptic')
 subdir('elements')
-if import('fs').exists('tools/meson.build')
-  subdir('tools')
-endif
+subdir('tools')

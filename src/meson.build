@@ -1,30 +1,14 @@
-# src/: the thesis's stages as a plain C++ library on OpenCV and libusb.
-# No GStreamer here; gst/ wraps it. Three static libraries so that each
-# stage builds and tests on its own:
-#   hapticcore   features, velocity, gain laws (thesis 3.1, 3.2)
-#   hapticspidar SPIDAR-G protocol, kinematics, tension distribution, servo
-#   hapticsynth  synthetic scenes with ground truth (tests, demo, benchmarks)
+# src/: the thesis's stages as plain C++ on OpenCV and libusb, no GStreamer
+# (gst/ wraps them). One folder per concept, each a small static library
+# with its own tests under tests/unit/<folder>; src/README.md is the map.
 core_inc = include_directories('.')
 
-haptic_core = static_library('hapticcore',
-  files(
-    'frame_interval.cpp',
-    'gain_law.cpp',
-    'flow_velocity.cpp',
-    'shi_tomasi.cpp',
-    'feature_tracker.cpp',
-    'pointer_region.cpp',
-  ),
-  include_directories : core_inc,
-  dependencies : [opencv_dep],
-  pic : true)
-
-haptic_core_dep = declare_dependency(
-  link_with : haptic_core,
-  include_directories : core_inc,
-  dependencies : [opencv_dep])
-
-subdir('spidar')   # defines haptic_spidar_dep
-subdir('synth')    # defines haptic_synth_dep
-subdir('pose')    # defines haptic_pose_dep
-subdir('overlay')  # defines haptic_overlay_dep
+subdir('geometry')  # haptic_geometry_dep: rotations, small vectors, small SPD solves
+subdir('features')  # haptic_features_dep: Shi-Tomasi, the tracker (thesis 3.1.1, 3.1.2)
+subdir('motion')    # haptic_motion_dep: frame clock (Δt), flow velocity (eq. (1), (2), (9), (10))
+subdir('region')    # haptic_region_dep: pointer to region (eq. (8a)/(8b)), region lock (5.2)
+subdir('gain')      # haptic_gain_dep: linear and arctan laws (eq. (3)-(7), (12), (36)-(45))
+subdir('pose')      # haptic_pose_dep: model file, camera, POSIT and solvePnP, Euler, velocity
+subdir('spidar')    # haptic_spidar_dep: protocol, kinematics, tension QP, transports, servo
+subdir('synth')     # haptic_synth_dep: scenes with exact ground truth
+subdir('overlay')   # haptic_overlay_dep: tracks, region and force drawn on a frame

@@ -1,3 +1,8 @@
+# tests/, one axis, by kind: unit/<src folder> (src/ without GStreamer),
+# elements/ (one file per element and the metadata library, GstHarness),
+# integration/ (real pipelines, the tools and scripts), stability/ (extreme
+# cases and bad input), fuzz/ (libFuzzer), bench/ (benchmarks that print
+# numbers). Every test file is named <what it tests>_test.<ext>.
 # Every test runs against the plugin in the build tree, with its own registry.
 test_env = environment()
 test_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst' / 'elements')
@@ -8,14 +13,13 @@ test_env.set('HAPTIC_BUILD_ROOT', meson.project_build_root())
 test_env.set('HAPTIC_SOURCE_ROOT', meson.project_source_root())
 
 tests_common_inc = include_directories('common')
+gstapp_dep = dependency('gstreamer-app-1.0')
+# The allocation tests interpose malloc, which a sanitizer's runtime owns.
+sanitized = get_option('b_sanitize') != 'none'
 
 subdir('unit')
-subdir('spidar')
-subdir('synth')
-subdir('gst')
+subdir('elements')
 subdir('integration')
-subdir('bench')
-subdir('pose')
-subdir('overlay')
-subdir('fuzz')
 subdir('stability')
+subdir('fuzz')
+subdir('bench')

@@ -50,10 +50,10 @@
 #include <cmath>
 #include <string>
 
-#include "feature_tracker.h"
-#include "frame_interval.h"
-#include "pointer_region.h"
-#include "pose/pose_estimator.h"
+#include "features/feature_tracker.h"
+#include "motion/frame_interval.h"
+#include "region/pointer_region.h"
+#include "pose/model_file.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_feature_track_debug);
 #define GST_CAT_DEFAULT gst_feature_track_debug

@@ -21,7 +21,7 @@
 
 #include <gst/haptic/hapticmeta.h>
 
-#include "flow_velocity.h"
+#include "motion/flow_velocity.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_flow_velocity_debug);
 #define GST_CAT_DEFAULT gst_flow_velocity_debug

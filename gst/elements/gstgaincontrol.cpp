@@ -37,7 +37,7 @@
 
 #include <cmath>
 
-#include "gain_law.h"
+#include "gain/gain_law.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_gain_control_debug);
 #define GST_CAT_DEFAULT gst_gain_control_debug

@@ -56,7 +56,7 @@
 #include <mutex>
 #include <string>
 
-#include "quaternion.h"
+#include "geometry/quaternion.h"
 #include "spidar/device.h"
 #include "spidar/servo.h"
 

@@ -5,14 +5,16 @@ haptic_pose = static_library('hapticpose',
   files(
     'euler.cpp',
     'posit.cpp',
+    'model_file.cpp',
+    'camera.cpp',
     'pose_estimator.cpp',
     'pose_velocity.cpp',
   ),
   include_directories : core_inc,
-  dependencies : [opencv_dep, threads_dep],
+  dependencies : [opencv_dep, haptic_geometry_dep, threads_dep],
   pic : true)
 
 haptic_pose_dep = declare_dependency(
   link_with : haptic_pose,
   include_directories : core_inc,
-  dependencies : [opencv_dep, threads_dep])
+  dependencies : [opencv_dep, haptic_geometry_dep, threads_dep])

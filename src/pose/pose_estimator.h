@@ -27,56 +27,11 @@
 
 #include <opencv2/core.hpp>
 
+#include "pose/camera.h"
+#include "pose/model_file.h"
 #include "pose/posit.h"
 
 namespace haptic::pose {
-
-// --- the model file --------------------------------------------------------
-
-// What the model file holds (issue 5): row i of image_points is row i of
-// model_points seen in the first frame; a featuretrack with this file tracks
-// exactly those points, with track id = row.
-struct ModelFile {
-  std::vector<cv::Point3d> model_points_m;   // object frame, metres
-  std::vector<cv::Point2d> image_points_px;  // first frame, px
-  std::optional<cv::Vec2d> focal_length_px;  // (fx, fy)
-  std::optional<cv::Point2d> principal_point_px;
-  std::optional<cv::Size> image_size_px;  // the image the values above refer to
-};
-
-// Reads an OpenCV FileStorage file (YAML, JSON or XML, told apart by content):
-//   model_points     N×3 matrix, metres (an opencv-matrix, or a sequence of
-//                    N sequences [x, y, z]); N ≥ 4, all finite;
-//   image_points     N×2 matrix, px, the same N rows; all finite;
-//   focal_length     optional, px: one number f (fx = fy = f) or [fx, fy], > 0;
-//   principal_point  optional, px: [cx, cy];
-//   image_size       optional, px: [width, height], > 0.
-// Returns false with *error a sentence that names the file and the field
-// ("model_points: row 2 has 2 values, expected 3 (x, y, z in metres)").
-// Also refused: model points that are all coincident or collinear (no pose
-// can be found from them). Coplanar points are accepted (see the fallbacks).
-bool read_model_file(const std::string &path, ModelFile *out, std::string *error);
-
-// --- the camera ------------------------------------------------------------------
-
-struct CameraIntrinsics {
-  double fx_px = 0.0, fy_px = 0.0;
-  cv::Point2d principal_point_px;
-  cv::Matx33d matrix() const;  // [fx 0 cx; 0 fy cy; 0 0 1]
-};
-
-// Defaults when the model file gives no camera: focal length = image width
-// (a horizontal field of view of 2·atan(1/2) ≈ 53°, a common webcam) and the
-// principal point at the image centre ((w − 1)/2, (h − 1)/2), pixel (x, y)
-// having its centre at (x, y). Precondition: image_size_px positive.
-CameraIntrinsics default_intrinsics(cv::Size image_size_px);
-
-// The camera for a stream of image_size_px: the model file's focal length and
-// principal point where given, else the defaults. When the file also gives
-// image_size and the stream's differs (the video was scaled), its values are
-// scaled by the width and height ratios, as its image points are by the
-// tracks meta. Precondition: image_size_px positive.
-CameraIntrinsics intrinsics_for_stream(const ModelFile &file, cv::Size image_size_px);
 
 // --- the estimator ---------------------------------------------------------------
 

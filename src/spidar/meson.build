@@ -14,13 +14,13 @@ haptic_spidar_sources = files(
 haptic_spidar = static_library('hapticspidar',
   haptic_spidar_sources,
   include_directories : core_inc,
-  dependencies : [opencv_dep, libusb_dep, threads_dep],
+  dependencies : [opencv_dep, haptic_geometry_dep, libusb_dep, threads_dep],
   pic : true)
 
 haptic_spidar_dep = declare_dependency(
   link_with : haptic_spidar,
   include_directories : core_inc,
-  dependencies : [opencv_dep, libusb_dep, threads_dep])
+  dependencies : [opencv_dep, haptic_geometry_dep, libusb_dep, threads_dep])
 
 # The udev rule that lets the desktop user (uaccess) or the plugdev group open
 # the controller without root. udev reads /etc/udev/rules.d and

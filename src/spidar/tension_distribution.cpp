@@ -1,6 +1,6 @@
 #include "spidar/tension_distribution.h"
 
-#include "spidar/small_linalg.h"
+#include "geometry/small_linalg.h"
 
 #include <algorithm>
 #include <cmath>

@@ -24,9 +24,9 @@
 #include <string>
 #include <vector>
 
-#include "feature_tracker.h"
+#include "features/feature_tracker.h"
 #include "pipeline_run.h"
-#include "flow_velocity.h"
+#include "motion/flow_velocity.h"
 #include "synth/scene.h"
 
 namespace {

@@ -16,7 +16,7 @@ echo "==> building fuzz targets in $out"
 clang++ "${flags[@]}" "${cv[@]}" "$src/tests/fuzz/fuzz_in_packet.cpp" \
   "$src"/src/spidar/{frame_preset,protocol,kinematics}.cpp "${libs[@]}" -o "$out/fuzz_in_packet"
 clang++ "${flags[@]}" "${cv[@]}" "$src/tests/fuzz/fuzz_model_file.cpp" \
-  "$src"/src/pose/{pose_estimator,posit,euler}.cpp "${libs[@]}" -o "$out/fuzz_model_file"
+  "$src"/src/pose/{model_file,posit,euler}.cpp "${libs[@]}" -o "$out/fuzz_model_file"
 status=0
 for t in in_packet model_file; do
   scratch=$(mktemp -d)

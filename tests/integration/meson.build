@@ -7,3 +7,7 @@ test('integration-scripts', find_program('scripts_test.sh'),
   args : [meson.project_source_root(), meson.project_build_root()],
   env : test_env, suite : 'integration', timeout : 300,
   depends : [gsthaptic, hapticgen, hapticplay], is_parallel : false)
+
+# hapticgen end to end.
+test('integration-hapticgen', find_program('hapticgen_test.sh'), args : [hapticgen],
+  env : test_env, suite : 'integration', timeout : 120)

@@ -5,12 +5,15 @@ stability_gst_deps = [gst_dep, gstvideo_dep, dependency('gstreamer-app-1.0'), gs
                       hapticmeta_dep, haptic_synth_dep, dependency('gtest', main : false)]
 
 stability_video = executable('stability-video', 'video_test.cpp',
+  include_directories : tests_common_inc,
   dependencies : stability_gst_deps)
 test('stability-video', stability_video, args : [hapticgen], env : test_env,
   suite : 'stability', timeout : 120, depends : [gsthaptic, hapticgen])
 
 stability_numbers = executable('stability-numbers', 'numbers_test.cpp',
-  dependencies : stability_gst_deps + [haptic_core_dep, haptic_pose_dep])
+  include_directories : tests_common_inc,
+  dependencies : stability_gst_deps + [haptic_features_dep, haptic_motion_dep, haptic_gain_dep,
+                                        haptic_pose_dep])
 test('stability-numbers', stability_numbers, env : test_env,
   suite : 'stability', timeout : 60, depends : [gsthaptic])
 
@@ -20,12 +23,13 @@ test('stability-device', stability_device, env : test_env,
   suite : 'stability', timeout : 60, is_parallel : false)
 
 stability_bad_input = executable('stability-bad-input', 'bad_input_test.cpp',
+  include_directories : tests_common_inc,
   dependencies : stability_gst_deps)
 test('stability-bad-input', stability_bad_input, args : [hapticgen, hapticplay], env : test_env,
   suite : 'stability', timeout : 120, depends : [gsthaptic, hapticgen, hapticplay])
 
 # Short IN packets need a USB transfer: the libusb transport against a
-# umockdev-emulated SH4 amp, under umockdev-wrapper (as tests/spidar).
+# umockdev-emulated SH4 amp, under umockdev-wrapper (as tests/unit/spidar).
 if umockdev_dep.found() and find_program('umockdev-wrapper', required : false).found()
   stability_device_usb = executable('stability-device-usb', 'device_usb_test.cpp',
     include_directories : tests_common_inc,

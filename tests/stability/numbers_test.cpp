@@ -8,8 +8,8 @@
 
 #include <random>
 
-#include "../gst/harness_util.h"
-#include "gain_law.h"
+#include "harness_util.h"
+#include "gain/gain_law.h"
 #include "pose/euler.h"
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"

@@ -15,7 +15,7 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "../gst/harness_util.h"
+#include "harness_util.h"
 #include "stability_util.h"
 #include "synth/scene.h"
 

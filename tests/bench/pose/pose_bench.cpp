@@ -5,7 +5,7 @@
 // σ = 0, 0.5, 1, 2 px, and on points tracked by pyramidal Lucas-Kanade
 // through the rendered frames (what featuretrack model-file=... feeds).
 //
-//   build-pose/tests/pose/bench-pose [--runs N] [--frames N]
+//   build/tests/bench/pose/bench-pose [--runs N] [--frames N]
 //   meson test -C build-pose --benchmark --suite pose -v
 #include <algorithm>
 #include <chrono>

@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "feature_tracker.h"
-#include "flow_velocity.h"
+#include "features/feature_tracker.h"
+#include "motion/flow_velocity.h"
 #include "report_util.h"
 #include "synth/scene.h"
 

@@ -1,0 +1,176 @@
+#include "features/feature_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/video/tracking.hpp>
+
+namespace haptic {
+
+namespace {
+
+bool inside(const cv::Rect &r, const cv::Point2f &p) {
+  return p.x >= r.x && p.y >= r.y && p.x < r.x + r.width && p.y < r.y + r.height;
+}
+
+}  // namespace
+
+cv::Rect square_roi(cv::Size frame, double cx, double cy, double side_fraction) {
+  const double side = std::clamp(side_fraction, 0.0, 1.0) * std::min(frame.width, frame.height);
+  const double x0 = cx * frame.width - 0.5 * side, y0 = cy * frame.height - 0.5 * side;
+  const int ix = static_cast<int>(std::floor(x0)), iy = static_cast<int>(std::floor(y0));
+  const int s = std::max(1, static_cast<int>(std::lround(side)));
+  return cv::Rect(ix, iy, s, s) & cv::Rect(0, 0, frame.width, frame.height);
+}
+
+void FeatureTracker::set_model_points(const std::vector<cv::Point2f> &points_px) {
+  model_points_ = points_px;
+  reset();
+}
+
+void FeatureTracker::reset() {
+  have_prev_ = false;
+  live_.clear();
+  out_.clear();
+  detected_last_ = false;
+}
+
+const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv::Rect &roi_in,
+                                                  const TrackerParams &p) {
+  CV_Assert(gray.type() == CV_8UC1);
+  const cv::Rect frame(0, 0, gray.cols, gray.rows);
+  roi_ = roi_in & frame;
+  out_.clear();
+  detected_last_ = false;
+  const int win = std::max(5, p.win_size_px | 1);
+  // The pyramid covers the region plus one window, so features near its edge
+  // can still be followed out of it. Its size is rounded up to a step and it
+  // is shifted (not clipped) to stay inside the frame: a region that moves,
+  // or changes size a little, keeps the same pyramid size and its tracks (LK
+  // gets the offset between the two crops as its initial flow).
+  constexpr int kCropStep = 32;  // px
+  auto fit = [](int want, int limit) {
+    return std::min(limit, (want + kCropStep - 1) / kCropStep * kCropStep);
+  };
+  const cv::Size crop_size(fit(roi_.width + 2 * win, frame.width),
+                           fit(roi_.height + 2 * win, frame.height));
+  const int x0 =
+      std::clamp(roi_.x + roi_.width / 2 - crop_size.width / 2, 0, frame.width - crop_size.width);
+  const int y0 = std::clamp(roi_.y + roi_.height / 2 - crop_size.height / 2, 0,
+                            frame.height - crop_size.height);
+  const cv::Rect cur_crop(x0, y0, crop_size.width, crop_size.height);
+  if (roi_.width < win || roi_.height < win || cur_crop.width < 2 * win ||
+      cur_crop.height < 2 * win) {
+    reset();  // too small to track anything: no tracks, start over when it grows
+    return out_;
+  }
+  if (gray.size() != frame_size_ || (have_prev_ && cur_crop.size() != prev_crop_.size())) {
+    reset();
+    frame_size_ = gray.size();
+  }
+
+  const int levels = cv::buildOpticalFlowPyramid(
+      gray(cur_crop), cur_pyr_, cv::Size(win, win), std::max(0, p.pyramid_levels), true,
+      cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false /* copy: the frame is not ours to keep */);
+
+  if (have_prev_ && !live_.empty()) {
+    // eq. (1)/(9) need p_i(t) and p_i(t+Δt): follow each live track by LK.
+    // The crops may sit at different places; the initial guess carries the
+    // offset between them.
+    // A track the new crop does not hold (the region jumped away from it)
+    // cannot be followed: its LK guess would lie outside the image. It ends
+    // here, reported lost.
+    const cv::Rect followable(cur_crop.x + win / 2, cur_crop.y + win / 2, cur_crop.width - win,
+                              cur_crop.height - win);
+    size_t n_follow = 0;
+    for (const Track &t : live_) {
+      if (inside(followable, t.cur_px)) {
+        live_[n_follow++] = t;
+      } else {
+        Track lost = t;
+        lost.prev_px = t.cur_px;
+        lost.status = TrackStatus::Lost;
+        out_.push_back(lost);
+      }
+    }
+    live_.resize(n_follow);
+    prev_pts_.clear();
+    next_pts_.clear();
+    for (const Track &t : live_) {
+      prev_pts_.emplace_back(t.cur_px.x - prev_crop_.x, t.cur_px.y - prev_crop_.y);
+      next_pts_.emplace_back(t.cur_px.x - cur_crop.x, t.cur_px.y - cur_crop.y);
+    }
+    if (!live_.empty())
+      cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, prev_pts_, next_pts_, status_, err_,
+                               cv::Size(win, win), levels,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                                p.max_iterations, p.epsilon_px),
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+    size_t kept = 0;
+    for (size_t i = 0; i < live_.size(); ++i) {
+      Track t = live_[i];
+      t.prev_px = t.cur_px;
+      const cv::Point2f next(next_pts_[i].x + cur_crop.x, next_pts_[i].y + cur_crop.y);
+      const bool ok =
+          status_[i] && std::isfinite(next.x) && std::isfinite(next.y) && inside(cur_crop, next);
+      if (!ok) {
+        t.status = TrackStatus::Lost;
+        out_.push_back(t);
+        continue;
+      }
+      t.cur_px = next;
+      t.status = TrackStatus::Tracked;
+      ++t.age;
+      out_.push_back(t);
+      if (inside(roi_, next)) live_[kept++] = t;  // a track that left the region ends here
+    }
+    live_.resize(kept);
+  } else {
+    live_.clear();
+  }
+
+  if (model_mode()) {
+    if (!have_prev_) seed_model_points();
+  } else if (static_cast<int>(live_.size()) < p.min_features || live_.empty()) {
+    detect(gray, p);
+  }
+
+  std::swap(prev_pyr_, cur_pyr_);
+  prev_crop_ = cur_crop;
+  have_prev_ = true;
+  return out_;
+}
+
+void FeatureTracker::seed_model_points() {
+  for (size_t i = 0; i < model_points_.size(); ++i) {
+    Track t;
+    t.id = static_cast<uint32_t>(i);
+    t.prev_px = t.cur_px = model_points_[i];
+    t.status = TrackStatus::New;
+    out_.push_back(t);
+    if (inside(roi_, t.cur_px)) live_.push_back(t);
+  }
+}
+
+void FeatureTracker::detect(const cv::Mat &gray, const TrackerParams &p) {
+  const int room = p.detect.max_corners - static_cast<int>(live_.size());
+  if (room <= 0) return;
+  live_pts_.clear();
+  for (const Track &t : live_) live_pts_.push_back(t.cur_px);
+  new_pts_.clear();
+  ShiTomasiParams dp = p.detect;
+  dp.max_corners = room;
+  detector_.detect(gray, roi_, dp, live_pts_, new_pts_);
+  detected_last_ = true;
+  ++detections_;
+  for (const cv::Point2f &q : new_pts_) {
+    Track t;
+    t.id = next_id_++;
+    t.prev_px = t.cur_px = q;
+    t.status = TrackStatus::New;
+    t.age = 0;
+    live_.push_back(t);
+    out_.push_back(t);
+  }
+}
+
+}  // namespace haptic

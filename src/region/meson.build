@@ -1,0 +1,11 @@
+# hapticregion: where the user points (eq. (8a)/(8b), 3.2.1) and the region
+# that stays locked on an object (5.2).
+haptic_region = static_library('hapticregion',
+  files('pointer_region.cpp'),
+  include_directories : core_inc,
+  dependencies : [opencv_dep, haptic_features_dep],
+  pic : true)
+haptic_region_dep = declare_dependency(
+  link_with : haptic_region,
+  include_directories : core_inc,
+  dependencies : [opencv_dep, haptic_features_dep])

@@ -1,0 +1,163 @@
+// featuretrack under GstHarness on synthetic frames: every luma layout,
+// restarts, the region, time stamps.
+#include <gst/check/gstharness.h>
+#include <gst/haptic/hapticmeta.h>
+#include <gst/video/video.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "harness_util.h"
+#include "synth/scene.h"
+
+namespace synth = haptic::synth;
+using namespace test_util;
+
+namespace {
+
+// Pushes frame i of the scene, returns the output buffer (owned by caller).
+GstBuffer *push_frame(GstHarness *hh, const synth::SceneRenderer &scene, int i,
+                      GstVideoFormat format = GST_VIDEO_FORMAT_GRAY8) {
+  cv::Mat gray;
+  scene.render_gray(i, gray);
+  GstBuffer *in = buffer_from_gray(gray, format, static_cast<GstClockTime>(scene.pts_ns(i)),
+                                   static_cast<GstClockTime>(scene.frame_duration_ns()));
+  EXPECT_EQ(gst_harness_push(hh, in), GST_FLOW_OK);
+  return gst_harness_pull(hh);
+}
+
+}  // namespace
+
+class FeatureTrackFormats : public ::testing::TestWithParam<GstVideoFormat> {};
+
+// Every accepted luma layout gives the same tracks, and video passes untouched.
+TEST_P(FeatureTrackFormats, TracksOnLumaWithoutCopy) {
+  const GstVideoFormat format = GetParam();
+  synth::SceneParams sp = synth::default_scene(synth::SceneKind::Pan, 322, 240);  // odd stride
+  sp.pan_velocity_px_s = {90, 30};
+  synth::SceneRenderer scene(sp);
+  GstHarness *hh = harness("featuretrack", format, 322, 240);
+  for (int i = 0; i < 4; ++i) {
+    cv::Mat gray;
+    scene.render_gray(i, gray);
+    GstBuffer *in = buffer_from_gray(gray, format, scene.pts_ns(i), kFrame);
+    GstMemory *in_mem = gst_buffer_peek_memory(in, 0);
+    // Hold an extra ref like a tee does: the element must not copy pixels.
+    gst_buffer_ref(in);
+    ASSERT_EQ(gst_harness_push(hh, in), GST_FLOW_OK);
+    GstBuffer *out = gst_harness_pull(hh);
+    EXPECT_EQ(gst_buffer_peek_memory(out, 0), in_mem) << "pixels were copied";
+    EXPECT_EQ(gst_buffer_get_haptic_tracks_meta(in), nullptr) << "input buffer was written";
+    GstHapticTracksMeta *m = gst_buffer_get_haptic_tracks_meta(out);
+    ASSERT_NE(m, nullptr);
+    EXPECT_GT(m->n_tracks, 50u);
+    EXPECT_EQ(m->roi.width, 322);
+    if (i == 0) {
+      EXPECT_FALSE(GST_CLOCK_TIME_IS_VALID(m->dt));
+    } else {
+      EXPECT_EQ(m->dt, static_cast<GstClockTime>(scene.pts_ns(i) - scene.pts_ns(i - 1)));
+      guint tracked = 0;
+      double dx = 0;
+      for (guint k = 0; k < m->n_tracks; ++k)
+        if (m->tracks[k].status == GST_HAPTIC_TRACK_TRACKED) {
+          ++tracked;
+          dx += m->tracks[k].x - m->tracks[k].prev_x;
+        }
+      ASSERT_GT(tracked, 50u);
+      EXPECT_NEAR(dx / tracked, 3.0, 0.05);  // 90 px/s at 30 fps
+    }
+    gst_buffer_unref(in);
+    gst_buffer_unref(out);
+  }
+  gst_harness_teardown(hh);
+}
+
+INSTANTIATE_TEST_SUITE_P(Luma, FeatureTrackFormats,
+                         ::testing::Values(GST_VIDEO_FORMAT_GRAY8, GST_VIDEO_FORMAT_I420,
+                                           GST_VIDEO_FORMAT_NV12, GST_VIDEO_FORMAT_YUY2,
+                                           GST_VIDEO_FORMAT_UYVY, GST_VIDEO_FORMAT_Y444),
+                         [](const auto &info) {
+                           return std::string(gst_video_format_to_string(info.param));
+                         });
+
+TEST(FeatureTrack, FlushAndDiscontStartTracksAnew) {
+  synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, 320, 240));
+  GstHarness *hh = harness("featuretrack", GST_VIDEO_FORMAT_GRAY8, 320, 240);
+  gst_buffer_unref(push_frame(hh, scene, 0));
+  GstBuffer *out = push_frame(hh, scene, 1);
+  GstHapticTracksMeta *m = gst_buffer_get_haptic_tracks_meta(out);
+  ASSERT_NE(m, nullptr);
+  guint tracked = 0;
+  for (guint k = 0; k < m->n_tracks; ++k)
+    tracked += m->tracks[k].status == GST_HAPTIC_TRACK_TRACKED;
+  EXPECT_GT(tracked, 50u);
+  gst_buffer_unref(out);
+
+  ASSERT_TRUE(gst_harness_push_event(hh, gst_event_new_flush_start()));
+  ASSERT_TRUE(gst_harness_push_event(hh, gst_event_new_flush_stop(TRUE)));
+  GstSegment seg;
+  gst_segment_init(&seg, GST_FORMAT_TIME);
+  ASSERT_TRUE(gst_harness_push_event(hh, gst_event_new_segment(&seg)));
+  out = push_frame(hh, scene, 2);
+  m = gst_buffer_get_haptic_tracks_meta(out);
+  for (guint k = 0; k < m->n_tracks; ++k) EXPECT_EQ(m->tracks[k].status, GST_HAPTIC_TRACK_NEW);
+  EXPECT_FALSE(GST_CLOCK_TIME_IS_VALID(m->dt));
+  gst_buffer_unref(out);
+
+  cv::Mat gray;
+  scene.render_gray(3, gray);
+  GstBuffer *in = buffer_from_gray(gray, GST_VIDEO_FORMAT_GRAY8, scene.pts_ns(3), kFrame);
+  GST_BUFFER_FLAG_SET(in, GST_BUFFER_FLAG_DISCONT);
+  gst_harness_push(hh, in);
+  out = gst_harness_pull(hh);
+  m = gst_buffer_get_haptic_tracks_meta(out);
+  for (guint k = 0; k < m->n_tracks; ++k) EXPECT_EQ(m->tracks[k].status, GST_HAPTIC_TRACK_NEW);
+  gst_buffer_unref(out);
+  gst_harness_teardown(hh);
+}
+
+TEST(FeatureTrack, FixedRegionIsReportedInPixels) {
+  synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, 640, 480));
+  GstHarness *hh = harness("featuretrack roi-mode=fixed roi-x=0.25 roi-y=0.5 roi-size=0.4",
+                           GST_VIDEO_FORMAT_GRAY8, 640, 480);
+  GstBuffer *out = push_frame(hh, scene, 0);
+  GstHapticTracksMeta *m = gst_buffer_get_haptic_tracks_meta(out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_FLOAT_EQ(m->roi.x, 64);
+  EXPECT_FLOAT_EQ(m->roi.y, 144);
+  EXPECT_FLOAT_EQ(m->roi.width, 192);
+  ASSERT_GT(m->n_tracks, 0u);
+  for (guint k = 0; k < m->n_tracks; ++k) {
+    EXPECT_GE(m->tracks[k].x, 64);
+    EXPECT_LT(m->tracks[k].x, 64 + 192);
+  }
+  gst_buffer_unref(out);
+  gst_harness_teardown(hh);
+}
+
+// Duplicate and missing PTS: Δt falls back to the buffer duration, never 0.
+TEST(FeatureTrack, DuplicateAndMissingPtsFallBackToDuration) {
+  synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, 320, 240));
+  GstHarness *hh = harness("featuretrack ! flowvelocity", GST_VIDEO_FORMAT_GRAY8, 320, 240);
+  const GstClockTime pts[] = {0, kFrame, kFrame, GST_CLOCK_TIME_NONE, 4 * kFrame};
+  for (int i = 0; i < 5; ++i) {
+    cv::Mat gray;
+    scene.render_gray(i, gray);
+    gst_harness_push(hh, buffer_from_gray(gray, GST_VIDEO_FORMAT_GRAY8, pts[i], kFrame));
+    GstBuffer *out = gst_harness_pull(hh);
+    GstHapticTracksMeta *t = gst_buffer_get_haptic_tracks_meta(out);
+    GstHapticMotionMeta *m = gst_buffer_get_haptic_motion_meta(out);
+    ASSERT_NE(m, nullptr);
+    EXPECT_TRUE(std::isfinite(m->linear[0]) && std::isfinite(m->linear[1]));
+    if (i > 0) {
+      // i = 2 duplicates, i = 3 is missing, i = 4 follows a missing one.
+      EXPECT_EQ(t->dt, kFrame) << "frame " << i;
+      EXPECT_NEAR(m->linear[0], 120.0, 3.0) << "frame " << i;  // default pan (120, −40) px/s
+    }
+    gst_buffer_unref(out);
+  }
+  gst_harness_teardown(hh);
+}

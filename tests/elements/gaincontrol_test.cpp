@@ -1,0 +1,118 @@
+// gaincontrol under GstHarness: the laws, the swap while playing, and the
+// 2DOF chain end to end on a pan.
+#include <gst/check/gstharness.h>
+#include <gst/haptic/hapticmeta.h>
+#include <gst/video/video.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "harness_util.h"
+#include "synth/scene.h"
+
+namespace synth = haptic::synth;
+using namespace test_util;
+
+namespace {
+
+// Pushes frame i of the scene, returns the output buffer (owned by caller).
+GstBuffer *push_frame(GstHarness *hh, const synth::SceneRenderer &scene, int i,
+                      GstVideoFormat format = GST_VIDEO_FORMAT_GRAY8) {
+  cv::Mat gray;
+  scene.render_gray(i, gray);
+  GstBuffer *in = buffer_from_gray(gray, format, static_cast<GstClockTime>(scene.pts_ns(i)),
+                                   static_cast<GstClockTime>(scene.frame_duration_ns()));
+  EXPECT_EQ(gst_harness_push(hh, in), GST_FLOW_OK);
+  return gst_harness_pull(hh);
+}
+
+}  // namespace
+
+TEST(GainControl, ArctanByDefaultImageYIsDeviceMinusY) {
+  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol fmax=2");
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());
+  // 30 px right, 40 px down in 0.25 s: V = (120, 160) px/s, |V| = 200.
+  gst_harness_push(hh, buffer_with_tracks({{0, 0, 30, 40}}, GST_SECOND / 4));
+  GstBuffer *out = gst_harness_pull(hh);
+  GstHapticForceMeta *f = gst_buffer_get_haptic_force_meta(out);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->law, GST_HAPTIC_LAW_ARCTAN);
+  EXPECT_EQ(f->valid, static_cast<guint>(GST_HAPTIC_DOF_X | GST_HAPTIC_DOF_Y));
+  const double mag = arctan_law(200, 2.0, 0.01);
+  EXPECT_NEAR(f->force[0], mag * 0.6, 1e-9);
+  EXPECT_NEAR(f->force[1], -mag * 0.8, 1e-9);  // image down → device down (−y)
+  EXPECT_EQ(f->force[2], 0.0);
+  EXPECT_EQ(f->torque[0], 0.0);  // 2DOF: no torque
+  gst_buffer_unref(out);
+  gst_harness_teardown(hh);
+}
+
+TEST(GainControl, MethodSwapTakesEffectOnNextBufferAndFlushResetsVmax) {
+  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol name=g fmax=1");
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());
+  GstElement *g = gst_harness_find_element(hh, "gaincontrol");
+  auto push = [&](float dx) {
+    gst_harness_push(hh, buffer_with_tracks({{0, 0, dx, 0}}, GST_SECOND));
+    GstBuffer *out = gst_harness_pull(hh);
+    GstHapticForceMeta *f = gst_buffer_get_haptic_force_meta(out);
+    const double fx = f->force[0];
+    const GstHapticLaw law = f->law;
+    gst_buffer_unref(out);
+    return std::make_pair(fx, law);
+  };
+  EXPECT_NEAR(push(100).first, arctan_law(100, 1, 0.01), 1e-9);
+  g_object_set(g, "method", GST_HAPTIC_LAW_LINEAR, nullptr);
+  auto r = push(100);  // Vmax(T) = 100 → F = fmax
+  EXPECT_EQ(r.second, GST_HAPTIC_LAW_LINEAR);
+  EXPECT_NEAR(r.first, 1.0, 1e-9);
+  EXPECT_NEAR(push(50).first, 0.5, 1e-9);
+  EXPECT_NEAR(push(1e6).first, 1.0, 1e-9);  // huge jump: never above fmax
+  EXPECT_NEAR(push(100).first, 1e-4, 1e-9);
+  gst_harness_push_event(hh, gst_event_new_flush_start());
+  gst_harness_push_event(hh, gst_event_new_flush_stop(TRUE));
+  GstSegment seg;
+  gst_segment_init(&seg, GST_FORMAT_TIME);
+  gst_harness_push_event(hh, gst_event_new_segment(&seg));
+  EXPECT_NEAR(push(50).first, 1.0, 1e-9) << "running Vmax was not reset by the flush";
+  gst_object_unref(g);
+  gst_harness_teardown(hh);
+}
+
+TEST(GainControl, NoMotionLinearGivesZeroNotNaN) {
+  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol method=linear");
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());
+  for (int i = 0; i < 3; ++i) {
+    gst_harness_push(hh, buffer_with_tracks({{1, 1, 1, 1}, {2, 2, 2, 2}}, kFrame));
+    GstBuffer *out = gst_harness_pull(hh);
+    GstHapticForceMeta *f = gst_buffer_get_haptic_force_meta(out);
+    ASSERT_NE(f, nullptr);
+    EXPECT_EQ(f->force[0], 0.0);
+    EXPECT_EQ(f->force[1], 0.0);
+    gst_buffer_unref(out);
+  }
+  gst_harness_teardown(hh);
+}
+
+TEST(Chain, PanGivesForceOfTheRightDirectionAndSize) {
+  synth::SceneParams sp = synth::default_scene(synth::SceneKind::Pan, 640, 480);
+  sp.pan_velocity_px_s = {-150, 80};
+  synth::SceneRenderer scene(sp);
+  GstHarness *hh = harness("featuretrack ! flowvelocity ! gaincontrol fmax=1.5",
+                           GST_VIDEO_FORMAT_I420, 640, 480);
+  for (int i = 0; i < 10; ++i) {
+    GstBuffer *out = push_frame(hh, scene, i, GST_VIDEO_FORMAT_I420);
+    GstHapticForceMeta *f = gst_buffer_get_haptic_force_meta(out);
+    ASSERT_NE(f, nullptr);
+    if (i > 0) {
+      const double speed = std::hypot(150.0, 80.0);
+      const double mag = arctan_law(speed, 1.5, 0.01);
+      EXPECT_NEAR(f->force[0], mag * -150 / speed, 0.01 * mag);
+      EXPECT_NEAR(f->force[1], mag * -80 / speed, 0.01 * mag);  // image +y → device −y
+    }
+    gst_buffer_unref(out);
+  }
+  gst_harness_teardown(hh);
+}

@@ -1,0 +1,24 @@
+# tests/elements: each element (and the metadata library) under GstHarness
+# and in small pipelines, against the plugin in the build tree.
+foreach t : ['featuretrack', 'featuretrack_region', 'flowvelocity', 'gaincontrol', 'spidarsink',
+           'hapticoverlay', 'hapticmeta']
+  exe = executable('elements-' + t, t + '_test.cpp',
+    include_directories : tests_common_inc,
+    dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, hapticmeta_dep,
+                    haptic_synth_dep, gtest_dep])
+  test('elements-' + t, exe, env : test_env, suite : 'elements', timeout : 180,
+    depends : gsthaptic)
+endforeach
+
+# The posit-pose element, compiled into its test and registered statically,
+# with a registry and plugin path of its own.
+pose_gst_env = environment()
+pose_gst_env.set('GST_PLUGIN_PATH_1_0', '')
+pose_gst_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
+pose_gst_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
+exe = executable('elements-positpose',
+  'positpose_test.cpp', meson.project_source_root() / 'gst/elements/gstpositpose.cpp',
+  include_directories : [include_directories('../../gst/elements'), tests_common_inc],
+  dependencies : [gst_dep, gstbase_dep, gstcheck_dep, hapticmeta_dep, haptic_pose_dep,
+                  haptic_synth_dep, gtest_dep])
+test('elements-positpose', exe, env : pose_gst_env, suite : 'elements', timeout : 120)
