@@ -3,9 +3,30 @@
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 export GST_PLUGIN_PATH="$root/build/gst/elements${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
 export PATH="$root/build/gst/tools:$PATH"
-# Elements whose output is only for the eye, where there is no display.
-if [[ -n ${DISPLAY:-}${WAYLAND_DISPLAY:-} ]]; then
-  videosink="videoconvert ! autovideosink"
-else
-  videosink="fakesink"
-fi
+
+# play SCENE_ARGS... -- ARGS...: the scene's pipeline as hapticplay builds it
+# (hapticplay --print-pipeline, which checks the options and opens no file),
+# then the sample (make_sample, when set), then hapticplay plays it. Every
+# option is hapticplay's: hapticplay --help.
+play() {
+  local scene=() desc
+  while [[ $1 != -- ]]; do scene+=("$1"); shift; done
+  shift
+  desc=$(hapticplay --print-pipeline "${scene[@]}" "$@")
+  echo "==> pipeline: $desc"
+  if [[ -n ${make_sample:-} ]]; then mkdir -p "$root/out" && "${make_sample[@]}"; fi
+  exec hapticplay "${scene[@]}" "$@"
+}
+
+# help_if_asked LINES ARGS...: the script's header and hapticplay's options.
+help_if_asked() {
+  local lines=$1 script=$0 a
+  shift
+  for a; do
+    if [[ $a == -h || $a == --help ]]; then
+      sed -n "${lines}p" "$script"
+      hapticplay --help
+      exit 0
+    fi
+  done
+}

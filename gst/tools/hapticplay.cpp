@@ -670,6 +670,16 @@ GstElement *find_by_factory(GstBin *bin, const char *factory) {
   return found;
 }
 
+// The nick of an element's enum property as it is set.
+std::string enum_nick(GstElement *e, const char *property) {
+  GParamSpec *ps = g_object_class_find_property(G_OBJECT_GET_CLASS(e), property);
+  if (!ps || !G_IS_PARAM_SPEC_ENUM(ps)) return "?";
+  gint v = 0;
+  g_object_get(e, property, &v, nullptr);
+  const GEnumValue *ev = g_enum_get_value(G_PARAM_SPEC_ENUM(ps)->enum_class, v);
+  return ev ? ev->value_nick : "?";
+}
+
 struct Live {
   double f[3] = {0, 0, 0};
   double t[3] = {0, 0, 0};
@@ -785,19 +795,19 @@ int main(int argc, char **argv) {
   }
   // The law and its fmax as the element has them: the user's, else its defaults.
   double fmax_n = 0.0;
-  gint law = 0;
-  g_object_get(gain, "fmax", &fmax_n, "method", &law, nullptr);
-  const GEnumValue *law_value =
-      g_enum_get_value(G_PARAM_SPEC_ENUM(property_spec("gaincontrol", "method"))->enum_class, law);
+  g_object_get(gain, "fmax", &fmax_n, nullptr);
 
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
   const bool tty = isatty(STDOUT_FILENO) && !o.quiet;
   if (!o.quiet) {
     std::printf("hapticplay: %s, %s scene, %s law, device %s", o.file.c_str(), o.scene->name,
-                law_value ? law_value->value_nick : "?", o.device.c_str());
+                enum_nick(gain, "method").c_str(), o.device.c_str());
     if (!o.roi_mode.empty()) std::printf(", region %s", o.roi_mode.c_str());
-    if (const Setting *m = o.given("--method")) std::printf(", pose by %s", m->value.c_str());
+    if (GstElement *pose = find_by_factory(chain_bin, "posit-pose")) {
+      std::printf(", pose by %s", enum_nick(pose, "method").c_str());
+      gst_object_unref(pose);
+    }
     std::printf("%s%s\n", o.overlay ? ", overlay" : "", o.playbin ? ", in playbin" : "");
     std::fflush(stdout);
   }

@@ -127,7 +127,7 @@ hapticplay "$dir/pan.webm" --law cubic >"$dir/d.log" 2>&1; rc=$?
 [ $rc -eq 2 ] && grep -q "arctan or linear" "$dir/d.log" || fail "hapticplay bad law: rc $rc"
 printf 'not a video' >"$dir/bad.webm"
 hapticplay "$dir/bad.webm" --fast --no-video >"$dir/e.log" 2>&1; rc=$?
-[ $rc -eq 1 ] && grep -q "error" "$dir/e.log" || { cat "$dir/e.log"; fail "hapticplay corrupt file: rc $rc"; }
+[ $rc -eq 2 ] && grep -q "is not a video file" "$dir/e.log" || { cat "$dir/e.log"; fail "hapticplay corrupt file: rc $rc"; }
 bash "$src/pipelines/2dof-passive.sh" --law cubic >"$dir/f.log" 2>&1; rc=$?
 [ $rc -eq 2 ] || fail "2dof-passive.sh bad law: rc $rc"
 # expect_usage NAME MESSAGE COMMAND...: exit code 2 and MESSAGE on the output.
@@ -154,9 +154,90 @@ expect_usage "hapticplay bad device" "sim, usb or record" hapticplay "$dir/pan.w
 expect_usage "hapticplay bad roi" "X,Y" hapticplay "$dir/obj.webm" --scene 3dof --roi 0.5
 expect_usage "hapticplay sim-hand without sim" "wants --device sim" \
   hapticplay "$dir/obj.webm" --scene 3dof --device "record:$dir/x.csv" --sim-hand "$dir/hand1.csv"
-expect_usage "3dof-active.sh bad roi-mode" "pointer, navigation or fixed" \
+expect_usage "3dof-active.sh bad roi-mode" "pointer, navigation, fixed or lock" \
   bash "$src/pipelines/3dof-active.sh" "$dir/obj.webm" --roi-mode mouse
 expect_usage "playbin.sh missing file" "cannot read" bash "$src/pipelines/playbin.sh" "$dir/missing.webm"
 expect_usage "playbin.sh 6dof without model" "needs --model" \
   bash "$src/pipelines/playbin.sh" "$dir/cube.webm" --scene 6dof
+expect_usage "hapticplay record: and --record" "both name the one file" \
+  hapticplay "$dir/pan.webm" --device "record:$dir/x1.csv" --record "$dir/x2.csv"
+[ ! -e "$dir/x1.csv" ] && [ ! -e "$dir/x2.csv" ] || fail "hapticplay record: and --record wrote a file"
+expect_usage "6dof-cube.sh bad method" "posit, epnp, sqpnp, iterative or ippe" \
+  bash "$src/pipelines/6dof-cube.sh" --method bogus
+expect_usage "6dof-cube.sh bad method with files" "posit, epnp, sqpnp, iterative or ippe" \
+  bash "$src/pipelines/6dof-cube.sh" "$dir/cube.webm" "$dir/cube.yml" --method bogus
+expect_usage "hapticplay old spelling of tau-max" "spelled --tau-max" \
+  hapticplay "$dir/cube.webm" --scene 6dof --model "$dir/cube.yml" --taumax 0.1
+expect_usage "hapticplay directory" "is a directory, not a video file" hapticplay "$dir"
+set -e
+
+# hapticplay sets only what it was given: the rest is the element's default.
+hapticplay "$dir/pan.webm" --print-pipeline | grep -q "gaincontrol ! spidarsink" ||
+  fail "hapticplay sets gaincontrol properties nobody gave"
+hapticplay "$dir/cube.webm" --scene 6dof --model "$dir/cube.yml" --tau-max 0.1 --beta 0.02 --print-pipeline |
+  grep -q "gaincontrol beta=0.02 tau-max=0.1 ! spidarsink" || fail "hapticplay 6dof: --beta, --tau-max not passed"
+hapticplay --help | grep -q "gaincontrol fmax, default $(gst-inspect-1.0 gaincontrol | sed -n '/^  fmax /,/Default:/s/.*Default: *\([0-9.]*\).*/\1/p')" ||
+  fail "hapticplay --help: fmax default is not gaincontrol's"
+
+# The summary is every rendered frame's: its max and mean of |F| (and |T|) are
+# the CSV's, to the rounding of the summary.
+# summary_matches LOG CSV: |F| max, mean (3 decimals) and |T| max (4) against the CSV.
+summary_matches() {
+  awk -F, -v logf="$1" 'NR > 1 { f = sqrt($2 * $2 + $3 * $3 + $4 * $4); t = sqrt($5 * $5 + $6 * $6 + $7 * $7)
+      if (f > fm) fm = f; if (t > tm) tm = t; s += f; n++ }
+    END {
+      while ((getline line < logf) > 0) if (line ~ /frames rendered/) summary = line
+      if (!match(summary, /max [0-9.]+ N, mean [0-9.]+ N/)) exit 1
+      split(substr(summary, RSTART, RLENGTH), w, " ")
+      if (w[2] - fm > 0.0006 || fm - w[2] > 0.0006 || w[5] - s / n > 0.0006 || s / n - w[5] > 0.0006) exit 1
+      if (match(summary, /T. max [0-9.]+/)) { split(substr(summary, RSTART, RLENGTH), v, " ")
+        if (v[3] - tm > 0.00006 || tm - v[3] > 0.00006) exit 1 }
+    }' "$2" || { cat "$1"; fail "summary of $1 is not $2: max $(awk -F, 'NR > 1 { f = sqrt($2 * $2 + $3 * $3 + $4 * $4); if (f > m) m = f } END { print m }' "$2")"; }
+}
+summary_matches "$dir/b.log" "$dir/b.csv"
+summary_matches "$dir/k.log" "$dir/k.csv"
+summary_matches "$dir/h1.log" "$dir/h1.csv"
+
+# The progress line: a position or duration GStreamer does not know is shown as
+# --.--, never as a number (no "-0.00 / 0.00 s").
+# The real-time runs print at least one line.
+grep -q " s  F = " "$dir/h31.log" || { cat "$dir/h31.log"; fail "hapticplay: no progress line"; }
+for log in "$dir/b.log" "$dir/k.log" "$dir/h1.log" "$dir/h31.log" "$dir/h32.log" "$dir/pd.log"; do
+  grep " s  F = " "$log" | awk '{ if (!(($1 == "--.--" || $1 ~ /^[0-9]+\.[0-9][0-9]$/) && $2 == "/" &&
+      ($3 == "--.--" || ($3 ~ /^[0-9]+\.[0-9][0-9]$/ && $3 > 0)))) exit 1 }' ||
+    { cat "$log"; fail "$log: a progress line shows an unknown position as a number"; }
+done
+
+# File names with spaces, quotes and non-ASCII, through every script and both
+# kinds of pipeline.
+odd="$dir/a dir/o'd \"q\" é"
+mkdir -p "$odd"
+cp "$dir/pan.webm" "$odd/pan \"1\" ü.webm"
+cp "$dir/obj.webm" "$odd/obj 2.webm"
+cp "$dir/cube.webm" "$odd/cube 3.webm"
+cp "$dir/cube.yml" "$odd/cube 3.yml"
+for run in "2dof-passive.sh|$odd/pan \"1\" ü.webm|" "3dof-active.sh|$odd/obj 2.webm|" \
+    "6dof-cube.sh|$odd/cube 3.webm|$odd/cube 3.yml" "playbin.sh|$odd/pan \"1\" ü.webm|"; do
+  script=${run%%|*} rest=${run#*|}
+  file=${rest%%|*} model=${rest#*|}
+  csv="$odd/o u t \"$script\".csv"
+  if [ -n "$model" ]; then
+    bash "$src/pipelines/$script" "$file" "$model" --fast --device "record:$csv" >"$dir/q.log" 2>&1 ||
+      { cat "$dir/q.log"; fail "$script with odd file names"; }
+  else
+    bash "$src/pipelines/$script" "$file" --fast --device "record:$csv" >"$dir/q.log" 2>&1 ||
+      { cat "$dir/q.log"; fail "$script with odd file names"; }
+  fi
+  [ "$(wc -l <"$csv")" -gt 10 ] || { cat "$dir/q.log"; fail "$script with odd file names: no forces"; }
+done
+hapticplay "$odd/pan \"1\" ü.webm" --fast --device sim --record "$odd/r e c.csv" -q ||
+  fail "hapticplay --record with odd file names"
+rows "$odd/r e c.csv" 20
+
+# The same scene reads the same everywhere: playbin's filter is hapticplay's chain.
+hapticplay "$dir/obj.webm" --scene 3dof --print-filter | grep -q "^featuretrack roi-mode=pointer ! flowvelocity ! gaincontrol ! tee" ||
+  fail "playbin filter is not the 3dof chain: $(hapticplay "$dir/obj.webm" --scene 3dof --print-filter)"
+bash "$src/pipelines/playbin.sh" "$dir/obj.webm" --scene 3dof --fast --device "record:$dir/pe.csv" >"$dir/pe.log" 2>&1 ||
+  { cat "$dir/pe.log"; fail "playbin.sh 3dof"; }
+grep -q "roi-mode=fixed" "$dir/pe.log" || { cat "$dir/pe.log"; fail "playbin.sh 3dof with record: is not fixed (as hapticplay)"; }
 echo "scripts: ok"
