@@ -1,4 +1,4 @@
-// Stability catalogue, bad-input room (issue 7): caps that are not video, a
+// Stability catalogue, bad-input room: caps that are not video, a
 // truncated and a corrupt file, malformed model files, hapticplay arguments.
 // What the user needs: the pipeline ends (EOS or ERROR, never a hang: every
 // run has a bus timeout), the error message names the problem, whatever was
@@ -255,7 +255,7 @@ TEST(BadInput, MalformedModelFile) {
 }
 
 // hapticplay with arguments it cannot use: exit code 2 and a line naming the
-// argument; a file that is not a video: exit code 1 and an error.
+// argument; a file that is not a video: exit code 2 and a sentence saying so.
 TEST(BadInput, HapticplayArguments) {
   ASSERT_FALSE(g_hapticplay.empty());
   const std::string &pan = pan_file();
@@ -293,10 +293,69 @@ TEST(BadInput, HapticplayArguments) {
   const std::string junk = write_text("notvideo.webm", "not a video at all");
   const Exit e = run_tool({g_hapticplay, junk, "--fast", "--no-video", "-q", "--device",
                            "record:" + temp_path("play.csv")});
-  EXPECT_EQ(e.code, 1) << e.output;
-  EXPECT_NE(e.output.find("rror"), std::string::npos) << e.output;
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("is not a video file"), std::string::npos) << e.output;
   g_unlink(junk.c_str());
   g_unlink(temp_path("play.csv").c_str());
+}
+
+// Writes what `desc` (ending in "filesink location=") produces to `name`.
+std::string encode(const std::string &name, const std::string &desc) {
+  const std::string path = temp_path(name);
+  const stability::RunEnd end = run_launch(desc + path, 30 * GST_SECOND);
+  EXPECT_TRUE(end.eos) << desc << ": " << end.error;
+  return path;
+}
+
+// Files that yield no video frame: hapticplay exits 2 with a sentence saying
+// what was wrong (GStreamer's typefinding, decodebin's pads, its missing-plugin
+// messages), in both its pipelines, never 0 with "0 frames rendered".
+TEST(BadInput, HapticplayFileWithoutVideoFrameExitsTwoSayingWhy) {
+  ASSERT_FALSE(g_hapticplay.empty());
+  std::mt19937 rng(11);
+  std::string noise(8 * 1024, '\0');
+  for (char &c : noise) c = static_cast<char>(rng());
+  const std::string truncated = read_bytes(pan_file()).substr(0, 2000);
+  const std::string audio_only =
+      encode("audio.wav", "audiotestsrc num-buffers=20 ! wavenc ! filesink location=");
+  // DivX 5 in AVI: the container is known, a decoder for the video is not
+  // installed here (no gst-libav), so decodebin posts missing-plugin.
+  const std::string undecodable = encode(
+      "divx.avi",
+      "videotestsrc num-buffers=10 ! video/x-raw,width=64,height=48,framerate=10/1 ! jpegenc ! "
+      "capssetter join=false replace=true "
+      "caps=\"video/x-divx,divxversion=5,width=64,height=48,framerate=10/1\" ! avimux ! "
+      "filesink location=");
+  const struct {
+    std::string path;
+    const char *want;
+  } cases[] = {
+      {write_text("garbage.webm", noise), "is not a video file"},
+      {write_text("empty.webm", ""), "is not a video file"},
+      {write_text("text.webm", "just some words, no video\n"), "is not a video file"},
+      {::testing::TempDir(), "is a directory, not a video file"},
+      {write_text("cut2000.webm", truncated), "could not decode a video frame"},
+      {audio_only, "has no video stream"},
+      {undecodable, "could not decode"},
+  };
+  const std::string csv = temp_path("novideo.csv");
+  for (const auto &c : cases) {
+    for (const bool playbin : {false, true}) {
+      SCOPED_TRACE(c.path + (playbin ? " --playbin" : ""));
+      std::vector<std::string> argv = {g_hapticplay, c.path,     "--fast",
+                                       "--no-video", "--device", "record:" + csv};
+      if (playbin) argv.push_back("--playbin");
+      const Exit e = run_tool(argv);
+      EXPECT_EQ(e.code, 2) << e.output;
+      EXPECT_NE(e.output.find(c.want), std::string::npos) << e.output;
+      EXPECT_EQ(e.output.find("frames rendered"), std::string::npos) << e.output;
+      if (c.path == undecodable) {
+        EXPECT_NE(e.output.find("plugin is missing"), std::string::npos) << e.output;
+      }
+    }
+    if (c.path != ::testing::TempDir()) g_unlink(c.path.c_str());
+  }
+  g_unlink(csv.c_str());
 }
 
 int main(int argc, char **argv) {
