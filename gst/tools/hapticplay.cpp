@@ -83,11 +83,13 @@ struct Stage {
 
 struct Scene {
   const char *name;
-  const char *felt;           // help text
-  std::vector<Stage> chain;   // from the decoder to the gain law
-  bool video_after_analysis;  // the region modes need the video sink's and
-                              // spidarsink's upstream events to pass featuretrack
-  bool torque;                // a pose: torque as well as force
+  const char *felt;          // help text
+  std::vector<Stage> chain;  // from the decoder to the gain law
+  // A region (thesis 3.2): featuretrack's roi-mode is always set (its default,
+  // full, is the 2DOF scene), and the video comes after the analysis so that
+  // the video sink's mouse and spidarsink's pointer events reach featuretrack.
+  bool region;
+  bool torque;  // a pose: torque as well as force
 };
 
 const std::vector<const char *> kGain2 = {"--law", "--fmax", "--alpha"};
@@ -97,20 +99,20 @@ const Scene kScenes[] = {
     {"2dof",
      "mean motion of the whole frame (thesis 3.1)",
      {{"featuretrack", {}}, {"flowvelocity", {}}, {"gaincontrol", kGain2}},
-     false,
-     false},
+     /*region=*/false,
+     /*torque=*/false},
     {"3dof",
      "motion of the object in a square region (thesis 3.2)",
      {{"featuretrack", {"--roi-mode", "--roi"}}, {"flowvelocity", {}}, {"gaincontrol", kGain2}},
-     true,
-     false},
+     /*region=*/true,
+     /*torque=*/false},
     {"6dof",
      "translation and rotation of a modelled object as force and torque (thesis 3.3)",
      {{"featuretrack", {"--model"}},
       {"posit-pose", {"--model", "--method"}},
       {"gaincontrol", kGain6}},
-     false,
-     true},
+     /*region=*/false,
+     /*torque=*/true},
 };
 
 // Every scene ends in the device; --device (sim|usb|record:FILE) sets its
@@ -303,6 +305,12 @@ void add_settings(Options &o, const PropertyOption &opt, const Stage &stage,
                                        std::string(opt.flag) + (i < 3 ? kLabel[i] : ""), parts[i]));
 }
 
+std::vector<std::string> scene_names() {
+  std::vector<std::string> names;
+  for (const Scene &s : kScenes) names.push_back(s.name);
+  return names;
+}
+
 // The scenes that take `flag`: "--scene 6dof", "--scene 2dof, 3dof or 6dof".
 std::string scenes_taking(const std::string &flag) {
   std::vector<std::string> names;
@@ -312,12 +320,15 @@ std::string scenes_taking(const std::string &flag) {
 }
 
 void print_help() {
+  std::string names;
+  for (const std::string &n : scene_names()) names += (names.empty() ? "" : "|") + n;
   std::printf(
       "usage: hapticplay FILE [options]\n"
       "\n"
       "Plays FILE and renders the motion in it as force on a SPIDAR-G.\n"
       "\n"
-      "  --scene 2dof|3dof|6dof  what is felt (default 2dof):\n");
+      "  --scene %s  what is felt (default %s):\n",
+      names.c_str(), kScenes[0].name);
   for (const Scene &s : kScenes) {
     std::string chain;
     for (const Stage &st : s.chain) chain += std::string(chain.empty() ? "" : " ! ") + st.factory;
@@ -404,7 +415,7 @@ Options parse_args(int argc, char **argv) {
     } else if (a == "--scene") {
       const std::string name = value();
       o.scene = find_scene(name);
-      if (!o.scene) usage_error("--scene is 2dof, 3dof or 6dof, not '" + name + "'");
+      if (!o.scene) usage_error("--scene is " + either(scene_names()) + ", not '" + name + "'");
     } else if (a == "--device") {
       o.device = value();
       if (o.device.rfind("record:", 0) == 0) {
@@ -462,7 +473,7 @@ Options parse_args(int argc, char **argv) {
                 "for --device sim|usb)");
   if (o.given("--sim-hand") && o.device != "sim")
     usage_error("--sim-hand moves the simulated SPIDAR-G's hand: it wants --device sim");
-  if (scene.video_after_analysis) {
+  if (scene.region) {
     // The region needs a mode (featuretrack's default, full, is the 2DOF scene):
     // the grip where there is a device, else --roi.
     const Setting *mode = o.given("--roi-mode");
@@ -515,13 +526,19 @@ void check_elements(const Options &o) {
         "have (gst-inspect-1.0 hapticoverlay finds nothing); play without --overlay");
 }
 
-std::string element(const Options &o, const Stage &st) {
-  std::string e = st.factory;
-  if (o.scene->video_after_analysis && e == "featuretrack") e += " roi-mode=" + o.roi_mode;
+// " property=value" for each property of the stage the user set.
+std::string properties(const Options &o, const Stage &st) {
+  std::string p;
   for (const char *flag : st.flags)
     for (const Setting &s : o.settings)
-      if (s.flag == flag) e += " " + s.property + "=" + (s.is_string ? quoted(s.value) : s.value);
-  return e;
+      if (s.flag == flag) p += " " + s.property + "=" + (s.is_string ? quoted(s.value) : s.value);
+  return p;
+}
+
+std::string element(const Options &o, const Stage &st) {
+  std::string e = st.factory;
+  if (o.scene->region && e == "featuretrack") e += " roi-mode=" + o.roi_mode;
+  return e + properties(o, st);
 }
 
 std::string analysis(const Options &o) {
@@ -533,8 +550,7 @@ std::string analysis(const Options &o) {
 std::string sink(const Options &o) {
   std::string s = "spidarsink name=haptic device=" + o.device;
   if (!o.device_location.empty()) s += " location=" + quoted(o.device_location);
-  s += element(o, kSink).substr(std::strlen(kSink.factory));
-  return s + (o.fast ? " sync=false" : "");
+  return s + properties(o, kSink) + (o.fast ? " sync=false" : "");
 }
 
 std::string overlay(const Options &o) {
@@ -579,7 +595,7 @@ std::string describe_pipeline(const Options &o) {
   if (!o.video && !o.overlay) return src + " ! " + analysis(o) + " ! " + sink(o);
   // The video after the analysis: the overlay reads its metas, and the region
   // modes get their upstream events (spidarsink's pointer, the sink's mouse).
-  if (o.scene->video_after_analysis || o.overlay)
+  if (o.scene->region || o.overlay)
     return src + " ! " + analysis(o) + " ! tee name=t t. ! queue ! " + video + " t. ! queue ! " +
            sink(o);
   // Passive scenes without an overlay: the video does not wait for the analysis.
