@@ -21,6 +21,7 @@
 
 #include <gst/haptic/hapticmeta.h>
 
+#include "gsthapticwarn.h"
 #include "motion/flow_velocity.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_flow_velocity_debug);
@@ -28,20 +29,16 @@ GST_DEBUG_CATEGORY_STATIC(gst_flow_velocity_debug);
 
 enum { PROP_0, PROP_MIN_DISPLACEMENT, PROP_ESTIMATOR };
 
-#define DEFAULT_MIN_DISPLACEMENT 0.25
-#define DEFAULT_ESTIMATOR GST_FLOW_VELOCITY_MEAN
-
 struct FlowVelocityState {
   haptic::FlowVelocity estimator;
   std::vector<haptic::MotionSample> samples;  // kept between frames
-  bool warned_no_tracks = false;
+  GstHapticWarnOnce no_tracks;
 };
 
 struct _GstFlowVelocity {
   GstBaseTransform parent;
-  gdouble min_displacement; /* px, under the object lock */
-  GstFlowVelocityEstimator estimator;
-  FlowVelocityState *state;
+  haptic::FlowVelocitySettings settings; /* under the object lock */
+  FlowVelocityState *state;              /* streaming thread */
 };
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -63,16 +60,22 @@ static GType gst_flow_velocity_estimator_get_type(void) {
   return id;
 }
 
+static GstFlowVelocityEstimator to_gst_estimator(haptic::VelocityEstimator e) {
+  return e == haptic::VelocityEstimator::Median ? GST_FLOW_VELOCITY_MEDIAN : GST_FLOW_VELOCITY_MEAN;
+}
+
 static void gst_flow_velocity_set_property(GObject *object, guint prop_id, const GValue *value,
                                            GParamSpec *pspec) {
   GstFlowVelocity *self = GST_FLOW_VELOCITY(object);
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
     case PROP_MIN_DISPLACEMENT:
-      self->min_displacement = g_value_get_double(value);
+      self->settings.min_displacement_px = g_value_get_double(value);
       break;
     case PROP_ESTIMATOR:
-      self->estimator = static_cast<GstFlowVelocityEstimator>(g_value_get_enum(value));
+      self->settings.estimator = g_value_get_enum(value) == GST_FLOW_VELOCITY_MEDIAN
+                                     ? haptic::VelocityEstimator::Median
+                                     : haptic::VelocityEstimator::Mean;
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -87,10 +90,10 @@ static void gst_flow_velocity_get_property(GObject *object, guint prop_id, GValu
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
     case PROP_MIN_DISPLACEMENT:
-      g_value_set_double(value, self->min_displacement);
+      g_value_set_double(value, self->settings.min_displacement_px);
       break;
     case PROP_ESTIMATOR:
-      g_value_set_enum(value, self->estimator);
+      g_value_set_enum(value, to_gst_estimator(self->settings.estimator));
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -103,20 +106,14 @@ static GstFlowReturn gst_flow_velocity_transform_ip(GstBaseTransform *trans, Gst
   GstFlowVelocity *self = GST_FLOW_VELOCITY(trans);
   FlowVelocityState *st = self->state;
   GST_OBJECT_LOCK(self);
-  const double min_displacement_px = self->min_displacement;
-  const auto estimator = self->estimator == GST_FLOW_VELOCITY_MEDIAN
-                             ? haptic::VelocityEstimator::Median
-                             : haptic::VelocityEstimator::Mean;
+  const haptic::FlowVelocitySettings settings = self->settings;
   GST_OBJECT_UNLOCK(self);
 
   const GstHapticTracksMeta *tracks = gst_buffer_get_haptic_tracks_meta(buf);
   if (!tracks) {
-    if (!st->warned_no_tracks) {
-      st->warned_no_tracks = true;
-      GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                          ("No feature tracks on the video: put featuretrack before flowvelocity."),
-                          ("buffer without GstHapticTracksMeta"));
-    }
+    GST_HAPTIC_WARN_ONCE(st->no_tracks, self, STREAM, FAILED,
+                         ("No feature tracks on the video: put featuretrack before flowvelocity."),
+                         ("buffer without GstHapticTracksMeta"));
     return GST_FLOW_OK;
   }
   st->samples.clear();
@@ -126,8 +123,7 @@ static GstFlowReturn gst_flow_velocity_transform_ip(GstBaseTransform *trans, Gst
       st->samples.push_back({cv::Point2f(t.prev_x, t.prev_y), cv::Point2f(t.x, t.y)});
   }
   const int64_t dt_ns = GST_CLOCK_TIME_IS_VALID(tracks->dt) ? static_cast<int64_t>(tracks->dt) : 0;
-  const haptic::FlowVelocityResult r =
-      st->estimator.estimate(st->samples, dt_ns, min_displacement_px, estimator);
+  const haptic::FlowVelocityResult r = st->estimator.estimate(st->samples, dt_ns, settings);
 
   GstHapticMotionMeta *m = gst_buffer_add_haptic_motion_meta(buf);
   m->linear[0] = r.velocity_px_s[0];
@@ -137,13 +133,17 @@ static GstFlowReturn gst_flow_velocity_transform_ip(GstBaseTransform *trans, Gst
   m->n_samples = static_cast<guint>(r.n_moved);
   m->roi = tracks->roi;
   m->dt = tracks->dt;
-  GST_LOG_OBJECT(self, "V = (%.2f, %.2f) px/s from %d of %d features", r.velocity_px_s[0],
-                 r.velocity_px_s[1], r.n_moved, r.n_samples);
+  GST_LOG_OBJECT(self,
+                 "frame %" GST_TIME_FORMAT
+                 ": V = (%.2f, %.2f) px/s from %d of %d features, dt "
+                 "%" G_GINT64_FORMAT " ns%s",
+                 GST_TIME_ARGS(GST_BUFFER_PTS(buf)), r.velocity_px_s[0], r.velocity_px_s[1],
+                 r.n_moved, r.n_samples, dt_ns, r.valid ? "" : " (no velocity)");
   return GST_FLOW_OK;
 }
 
 static gboolean gst_flow_velocity_start(GstBaseTransform *trans) {
-  GST_FLOW_VELOCITY(trans)->state->warned_no_tracks = false;
+  GST_FLOW_VELOCITY(trans)->state->no_tracks.arm();
   return TRUE;
 }
 
@@ -165,16 +165,18 @@ static void gst_flow_velocity_class_init(GstFlowVelocityClass *klass) {
 
   const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                               GST_PARAM_MUTABLE_PLAYING);
+  const haptic::FlowVelocitySettings defaults;
   g_object_class_install_property(
       gobject_class, PROP_MIN_DISPLACEMENT,
       g_param_spec_double("min-displacement", "Min displacement",
                           "A feature counts as moving when it moved at least this far between "
                           "two frames (px)",
-                          0.0, 1000.0, DEFAULT_MIN_DISPLACEMENT, flags));
+                          0.0, 1000.0, defaults.min_displacement_px, flags));
   g_object_class_install_property(
       gobject_class, PROP_ESTIMATOR,
       g_param_spec_enum("estimator", "Estimator", "How feature velocities are combined",
-                        gst_flow_velocity_estimator_get_type(), DEFAULT_ESTIMATOR, flags));
+                        gst_flow_velocity_estimator_get_type(),
+                        to_gst_estimator(defaults.estimator), flags));
 
   gst_element_class_set_static_metadata(
       element_class, "Flow velocity", "Filter/Analyzer/Video",
@@ -193,8 +195,7 @@ static void gst_flow_velocity_class_init(GstFlowVelocityClass *klass) {
 }
 
 static void gst_flow_velocity_init(GstFlowVelocity *self) {
-  self->min_displacement = DEFAULT_MIN_DISPLACEMENT;
-  self->estimator = DEFAULT_ESTIMATOR;
+  self->settings = haptic::FlowVelocitySettings();
   self->state = new FlowVelocityState();
   gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
 }

@@ -20,7 +20,9 @@
  *   from the relative rotation, log(R(t+Δt)·R(t)ᵀ)/Δt
  *   (angular-velocity=relative), or by the thesis's differencing of the
  *   Euler angles, eq. (34)/(35) (angular-velocity=euler, unwrapped across
- *   ±180°). Δt from the buffer time stamps (else the tracks' Δt).
+ *   ±180°). Δt by the chain's one time-stamp policy, haptic::FrameClock
+ *   (src/motion/frame_clock.h): PTS, else the buffer duration, else the caps
+ *   frame rate, exactly as featuretrack computes the tracks' Δt.
  *
  * Every buffer with a #GstHapticTracksMeta gets a #GstHapticPoseMeta and a
  * #GstHapticMotionMeta (units metres, all six degrees of freedom valid when a
@@ -28,6 +30,11 @@
  * Fewer than 4 tracked points, collinear points, a pose behind the camera or
  * a fallback are posted once as a warning when they begin, again only after
  * a good frame in between. State starts anew on flush, segment and caps.
+ * On the first frame of featuretrack's model points (tracks NEW) their ids
+ * and positions are checked against this element's own model file: a
+ * featuretrack run with another file (or none) is named as such, once,
+ * instead of the pose warnings it would cause. GST_DEBUG=posit-pose:6 gives
+ * a LOG line per frame.
  *
  * The model file (OpenCV YAML or JSON): `model_points` N×3 (m),
  * `image_points` N×2 (px, first frame), optional `focal_length` (px, one
@@ -48,9 +55,12 @@
 
 #include <gst/haptic/hapticmeta.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 
+#include "gsthapticwarn.h"
+#include "motion/frame_clock.h"
 #include "pose/euler.h"
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"
@@ -71,23 +81,14 @@ enum {
   PROP_PRINCIPAL_POINT_Y,
 };
 
-#define DEFAULT_METHOD GST_POSIT_POSE_METHOD_POSIT
-#define DEFAULT_REFINE FALSE
-#define DEFAULT_ANGULAR_VELOCITY GST_POSIT_POSE_ANGULAR_RELATIVE
-#define DEFAULT_FOCAL_LENGTH 0.0     /* px; 0: from the model file, else the image width */
-#define DEFAULT_PRINCIPAL_POINT -1.0 /* px; negative: from the model file, else the centre */
-
-// Conditions warned about once per episode: posted when they begin, re-armed
-// when a frame comes without them.
-enum Condition : unsigned {
-  kNoTracks = 1u << 0,
-  kTooFew = 1u << 1,
-  kDegenerate = 1u << 2,  // coincident or collinear
-  kBehindCamera = 1u << 3,
-  kSolverFailed = 1u << 4,
-  kFallback = 1u << 5,
-  kUnknownIds = 1u << 6,
-  kNoTime = 1u << 7,
+// The properties, with their defaults: the estimator's and the velocity's
+// from src/pose; the camera overrides (0 or negative: the model file's, else
+// the defaults of pose/camera.h) are the element's own.
+struct PositPoseSettings {
+  pose::PoseEstimatorOptions estimator;
+  pose::AngularVelocityMode angular = pose::PoseVelocityOptions().angular;
+  double focal_length_px = 0.0;
+  double principal_point_x_px = -1.0, principal_point_y_px = -1.0;
 };
 
 struct PositPoseState {
@@ -95,23 +96,26 @@ struct PositPoseState {
   bool model_loaded = false;
   std::unique_ptr<pose::PoseEstimator> estimator;  // made at caps, with the camera
   pose::PoseVelocityEstimator velocity;
-  // Time of this buffer (ns): its PTS, or without one the previous time plus
-  // the tracks' Δt.
-  bool have_time = false;
-  int64_t time_ns = 0;
-  unsigned warned = 0;
+  // Δt from this element's own clock on the buffers' stamps, not from the
+  // tracks meta's dt. Both are the same policy (featuretrack runs a
+  // FrameClock on the same buffers and caps, and its dt is this clock's),
+  // but the velocity of eq. (32)/(34) differences poses that may be frames
+  // apart (frames without a pose in between), which needs a time line, not
+  // one frame's Δt: from the meta it would have to be summed here, a second
+  // policy again, and lost with a meta that a transform in between dropped.
+  haptic::FrameClock clock;
+  // Warned once per episode: posted when the condition begins, re-armed when
+  // a frame comes without it (files_differ: until the next start).
+  GstHapticWarnOnce no_tracks, too_few, degenerate, behind_camera, solver_failed, fallback,
+      unknown_ids, no_time, files_differ;
 };
 
 struct _GstPositPose {
   GstBaseTransform parent;
   /* properties, under the object lock */
   gchar *model_file;
-  GstPositPoseMethod method;
-  gboolean refine;
-  GstPositPoseAngularVelocity angular_velocity;
-  gdouble focal_length;
-  gdouble principal_point_x, principal_point_y;
-  PositPoseState *state;
+  PositPoseSettings settings;
+  PositPoseState *state; /* streaming thread */
 };
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -159,6 +163,22 @@ static GType gst_posit_pose_angular_velocity_get_type(void) {
   return id;
 }
 
+static GstPositPoseMethod from_pose_method(pose::PoseMethod m) {
+  switch (m) {
+    case pose::PoseMethod::Epnp:
+      return GST_POSIT_POSE_METHOD_EPNP;
+    case pose::PoseMethod::Sqpnp:
+      return GST_POSIT_POSE_METHOD_SQPNP;
+    case pose::PoseMethod::Iterative:
+      return GST_POSIT_POSE_METHOD_ITERATIVE;
+    case pose::PoseMethod::Ippe:
+      return GST_POSIT_POSE_METHOD_IPPE;
+    case pose::PoseMethod::Posit:
+      break;
+  }
+  return GST_POSIT_POSE_METHOD_POSIT;
+}
+
 static pose::PoseMethod to_pose_method(GstPositPoseMethod m) {
   switch (m) {
     case GST_POSIT_POSE_METHOD_EPNP:
@@ -180,36 +200,38 @@ static void reset_state(GstPositPose *self, const char *why) {
   PositPoseState *st = self->state;
   if (st->estimator) st->estimator->reset();
   st->velocity.reset();
-  st->have_time = false;
-  st->time_ns = 0;
+  st->clock.reset();
 }
 
 static void gst_posit_pose_set_property(GObject *object, guint prop_id, const GValue *value,
                                         GParamSpec *pspec) {
   GstPositPose *self = GST_POSIT_POSE(object);
   GST_OBJECT_LOCK(self);
+  PositPoseSettings &s = self->settings;
   switch (prop_id) {
     case PROP_MODEL_FILE:
       g_free(self->model_file);
       self->model_file = g_value_dup_string(value);
       break;
     case PROP_METHOD:
-      self->method = static_cast<GstPositPoseMethod>(g_value_get_enum(value));
+      s.estimator.method = to_pose_method(static_cast<GstPositPoseMethod>(g_value_get_enum(value)));
       break;
     case PROP_REFINE:
-      self->refine = g_value_get_boolean(value);
+      s.estimator.refine = g_value_get_boolean(value);
       break;
     case PROP_ANGULAR_VELOCITY:
-      self->angular_velocity = static_cast<GstPositPoseAngularVelocity>(g_value_get_enum(value));
+      s.angular = g_value_get_enum(value) == GST_POSIT_POSE_ANGULAR_EULER
+                      ? pose::AngularVelocityMode::EulerDifference
+                      : pose::AngularVelocityMode::RelativeRotation;
       break;
     case PROP_FOCAL_LENGTH:
-      self->focal_length = g_value_get_double(value);
+      s.focal_length_px = g_value_get_double(value);
       break;
     case PROP_PRINCIPAL_POINT_X:
-      self->principal_point_x = g_value_get_double(value);
+      s.principal_point_x_px = g_value_get_double(value);
       break;
     case PROP_PRINCIPAL_POINT_Y:
-      self->principal_point_y = g_value_get_double(value);
+      s.principal_point_y_px = g_value_get_double(value);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -222,27 +244,30 @@ static void gst_posit_pose_get_property(GObject *object, guint prop_id, GValue *
                                         GParamSpec *pspec) {
   GstPositPose *self = GST_POSIT_POSE(object);
   GST_OBJECT_LOCK(self);
+  const PositPoseSettings &s = self->settings;
   switch (prop_id) {
     case PROP_MODEL_FILE:
       g_value_set_string(value, self->model_file);
       break;
     case PROP_METHOD:
-      g_value_set_enum(value, self->method);
+      g_value_set_enum(value, from_pose_method(s.estimator.method));
       break;
     case PROP_REFINE:
-      g_value_set_boolean(value, self->refine);
+      g_value_set_boolean(value, s.estimator.refine);
       break;
     case PROP_ANGULAR_VELOCITY:
-      g_value_set_enum(value, self->angular_velocity);
+      g_value_set_enum(value, s.angular == pose::AngularVelocityMode::EulerDifference
+                                  ? GST_POSIT_POSE_ANGULAR_EULER
+                                  : GST_POSIT_POSE_ANGULAR_RELATIVE);
       break;
     case PROP_FOCAL_LENGTH:
-      g_value_set_double(value, self->focal_length);
+      g_value_set_double(value, s.focal_length_px);
       break;
     case PROP_PRINCIPAL_POINT_X:
-      g_value_set_double(value, self->principal_point_x);
+      g_value_set_double(value, s.principal_point_x_px);
       break;
     case PROP_PRINCIPAL_POINT_Y:
-      g_value_set_double(value, self->principal_point_y);
+      g_value_set_double(value, s.principal_point_y_px);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -251,74 +276,122 @@ static void gst_posit_pose_get_property(GObject *object, guint prop_id, GValue *
   GST_OBJECT_UNLOCK(self);
 }
 
-// Posts `condition`'s warning if it was not posted in this episode.
-#define WARN_ONCE(self, st, condition, text, ...)                     \
-  G_STMT_START {                                                      \
-    if (!((st)->warned & (condition))) {                              \
-      (st)->warned |= (condition);                                    \
-      GST_ELEMENT_WARNING(self, STREAM, FAILED, text, (__VA_ARGS__)); \
-    }                                                                 \
-  }                                                                   \
-  G_STMT_END
-
+/* One frame's pose conditions, warned once per episode; what did not happen
+ * this frame is re-armed. Not posted while the model files are known to
+ * differ: that warning says why instead. */
 static void warn_about_pose(GstPositPose *self, const pose::PoseEstimate &e, guint n_tracks) {
   PositPoseState *st = self->state;
-  unsigned now = 0;
+  const bool quiet = st->files_differ.said();
+  GstHapticWarnOnce *now = nullptr;
   switch (e.status) {
     case pose::PoseStatus::Ok:
       break;
     case pose::PoseStatus::TooFewPoints:
-      now |= kTooFew;
-      WARN_ONCE(self, st, kTooFew,
-                ("Fewer than 4 model points are tracked: no pose until more come back."),
-                "%d usable of %u tracks", e.n_points, n_tracks);
+      now = &st->too_few;
+      if (!quiet)
+        GST_HAPTIC_WARN_ONCE(st->too_few, self, STREAM, FAILED,
+                             ("Fewer than 4 model points are tracked: no pose until more come "
+                              "back."),
+                             ("%d usable of %u tracks", e.n_points, n_tracks));
       break;
     case pose::PoseStatus::Coincident:
     case pose::PoseStatus::Collinear:
-      now |= kDegenerate;
-      WARN_ONCE(self, st, kDegenerate,
-                ("The tracked model points lie on one line: the rotation about it cannot be "
-                 "found, so there is no pose."),
-                "%s, %d points", pose::pose_status_name(e.status), e.n_points);
+      now = &st->degenerate;
+      if (!quiet)
+        GST_HAPTIC_WARN_ONCE(st->degenerate, self, STREAM, FAILED,
+                             ("The tracked model points lie on one line: the rotation about it "
+                              "cannot be found, so there is no pose."),
+                             ("%s, %d points", pose::pose_status_name(e.status), e.n_points));
       break;
     case pose::PoseStatus::BehindCamera:
-      now |= kBehindCamera;
-      WARN_ONCE(self, st, kBehindCamera,
-                ("Every pose found puts a model point behind the camera: the tracks or the "
-                 "model file are wrong, so there is no pose."),
-                "min depth %.3f m, %d points", e.min_depth_m, e.n_points);
+      now = &st->behind_camera;
+      if (!quiet)
+        GST_HAPTIC_WARN_ONCE(st->behind_camera, self, STREAM, FAILED,
+                             ("Every pose found puts a model point behind the camera: the tracks "
+                              "or the model file are wrong, so there is no pose."),
+                             ("min depth %.3f m, %d points", e.min_depth_m, e.n_points));
       break;
     case pose::PoseStatus::SolverFailed:
-      now |= kSolverFailed;
-      WARN_ONCE(self, st, kSolverFailed, ("No pose could be found from the tracked points."),
-                "method %s, %d points (%s)", pose::pose_method_name(e.method_used), e.n_points,
-                pose::point_geometry_name(e.geometry));
+      now = &st->solver_failed;
+      if (!quiet)
+        GST_HAPTIC_WARN_ONCE(st->solver_failed, self, STREAM, FAILED,
+                             ("No pose could be found from the tracked points."),
+                             ("method %s, %d points (%s)", pose::pose_method_name(e.method_used),
+                              e.n_points, pose::point_geometry_name(e.geometry)));
       break;
   }
-  if (e.valid() && e.fallback) {
-    now |= kFallback;
-    const char *requested = pose::pose_method_name(st->estimator->options().method);
-    WARN_ONCE(self, st, kFallback,
-              ("The pose method chosen cannot handle these points; another one is used."),
-              "method %s, used %s: points %s, POSIT %s", requested,
-              pose::pose_method_name(e.method_used), pose::point_geometry_name(e.geometry),
-              pose::posit_status_name(e.posit_status));
+  const bool fallback = e.valid() && e.fallback;
+  if (fallback && !quiet)
+    GST_HAPTIC_WARN_ONCE(
+        st->fallback, self, STREAM, FAILED,
+        ("The pose method chosen cannot handle these points; another one is used."),
+        ("method %s, used %s: points %s, POSIT %s",
+         pose::pose_method_name(st->estimator->options().method),
+         pose::pose_method_name(e.method_used), pose::point_geometry_name(e.geometry),
+         pose::posit_status_name(e.posit_status)));
+  for (GstHapticWarnOnce *w :
+       {&st->too_few, &st->degenerate, &st->behind_camera, &st->solver_failed})
+    if (w != now) w->arm();
+  if (!fallback) st->fallback.arm();
+}
+
+/* featuretrack seeds its model points (status NEW) at its own model file's
+ * image_points, id = row. On such a frame, ids beyond this element's rows
+ * or positions more than 1 px from its image_points mean that the two
+ * elements read different files (or featuretrack none): said once, naming
+ * what differs. */
+static void check_model_points(GstPositPose *self, const GstHapticTracksMeta *tracks) {
+  PositPoseState *st = self->state;
+  constexpr double kTolerancePx = 1.0;  // float px of the meta, and a rounded file
+  const std::vector<cv::Point2d> &file = st->model.image_points_px;
+  guint n_new = 0, n_beyond = 0, n_moved = 0, max_id = 0;
+  const GstHapticTrack *worst = nullptr;
+  double worst_px = 0.0;
+  for (guint i = 0; i < tracks->n_tracks; ++i) {
+    const GstHapticTrack &t = tracks->tracks[i];
+    if (t.status != GST_HAPTIC_TRACK_NEW) continue;
+    ++n_new;
+    max_id = std::max(max_id, t.id);
+    if (t.id >= file.size()) {
+      ++n_beyond;
+      continue;
+    }
+    const double d = cv::norm(cv::Point2d(t.x, t.y) - file[t.id]);
+    if (!(d <= kTolerancePx)) {
+      ++n_moved;
+      if (!worst || d > worst_px) worst = &t, worst_px = d;
+    }
   }
-  // Re-arm what did not happen this frame.
-  st->warned &= ~((kTooFew | kDegenerate | kBehindCamera | kSolverFailed | kFallback) & ~now);
+  if (n_new == 0 || (n_beyond == 0 && n_moved == 0) || st->files_differ.said()) return;
+  GST_OBJECT_LOCK(self);
+  const std::string path = self->model_file ? self->model_file : "";
+  GST_OBJECT_UNLOCK(self);
+  if (n_beyond > 0) {
+    GST_HAPTIC_WARN_ONCE(
+        st->files_differ, self, STREAM, FAILED,
+        ("featuretrack and posit-pose do not read the same model file: featuretrack starts "
+         "%u points, ids up to %u, but posit-pose's %s has %u rows. Give both the same "
+         "model-file.",
+         n_new, max_id, path.c_str(), static_cast<guint>(file.size())),
+        ("%u new tracks beyond the model's rows, %u more than %.0f px from its image_points",
+         n_beyond, n_moved, kTolerancePx));
+  } else {
+    GST_HAPTIC_WARN_ONCE(
+        st->files_differ, self, STREAM, FAILED,
+        ("featuretrack and posit-pose do not read the same model file: featuretrack starts "
+         "point %u at (%.1f, %.1f) px, posit-pose's %s has it at (%.1f, %.1f) px (%u of %u "
+         "points more than %.0f px apart). Give both the same model-file.",
+         worst->id, worst->x, worst->y, path.c_str(), file[worst->id].x, file[worst->id].y, n_moved,
+         n_new, kTolerancePx),
+        ("largest difference %.1f px", worst_px));
+  }
 }
 
 static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuffer *buf) {
   GstPositPose *self = GST_POSIT_POSE(trans);
   PositPoseState *st = self->state;
   GST_OBJECT_LOCK(self);
-  pose::PoseEstimatorOptions options;
-  options.method = to_pose_method(self->method);
-  options.refine = self->refine;
-  pose::PoseVelocityOptions velocity_options = st->velocity.options();
-  velocity_options.angular = self->angular_velocity == GST_POSIT_POSE_ANGULAR_EULER
-                                 ? pose::AngularVelocityMode::EulerDifference
-                                 : pose::AngularVelocityMode::RelativeRotation;
+  const PositPoseSettings settings = self->settings;
   GST_OBJECT_UNLOCK(self);
 
   if (!st->estimator) {  // no caps yet: cannot happen after negotiation
@@ -326,32 +399,32 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
                       (nullptr));
     return GST_FLOW_NOT_NEGOTIATED;
   }
+  // Δt of eq. (32)/(34), by the chain's policy (frame_clock.h); every buffer
+  // ticks, with tracks or without, as in featuretrack.
+  const bool first = !st->clock.has_previous();
+  const haptic::FrameInterval dt = st->clock.tick(
+      GST_BUFFER_PTS_IS_VALID(buf) ? static_cast<int64_t>(GST_BUFFER_PTS(buf)) : haptic::kNoTimeNs,
+      GST_BUFFER_DURATION_IS_VALID(buf) ? static_cast<int64_t>(GST_BUFFER_DURATION(buf))
+                                        : haptic::kNoTimeNs);
+  if (st->clock.source_changed())
+    GST_DEBUG_OBJECT(self, "Δt now from the %s", haptic::interval_source_name(dt.source));
+  const bool time_ok = first || dt.source != haptic::IntervalSource::None;
+
   const GstHapticTracksMeta *tracks = gst_buffer_get_haptic_tracks_meta(buf);
   if (!tracks) {
-    WARN_ONCE(self, st, kNoTracks,
-              ("No feature tracks on the video: put featuretrack model-file=... before "
-               "posit-pose."),
-              "buffer without GstHapticTracksMeta");
+    GST_HAPTIC_WARN_ONCE(st->no_tracks, self, STREAM, FAILED,
+                         ("No feature tracks on the video: put featuretrack model-file=... "
+                          "before posit-pose."),
+                         ("buffer without GstHapticTracksMeta"));
     return GST_FLOW_OK;
   }
-  st->warned &= ~kNoTracks;
-
-  // Time of this buffer, for Δt of eq. (32)/(34).
-  bool time_ok = false;
-  if (GST_BUFFER_PTS_IS_VALID(buf)) {
-    st->time_ns = static_cast<int64_t>(GST_BUFFER_PTS(buf));
-    time_ok = true;
-  } else if (st->have_time && GST_CLOCK_TIME_IS_VALID(tracks->dt)) {
-    st->time_ns += static_cast<int64_t>(tracks->dt);
-    time_ok = true;
-  } else if (!st->have_time) {
-    st->time_ns = 0;  // the first buffer, without time: later ones add the tracks' Δt
-    time_ok = true;
-  }
-  st->have_time = time_ok;
+  st->no_tracks.arm();
+  check_model_points(self, tracks);
 
   pose::PoseEstimator &est = *st->estimator;
-  est.set_options(options);
+  est.set_options(settings.estimator);
+  pose::PoseVelocityOptions velocity_options = st->velocity.options();
+  velocity_options.angular = settings.angular;
   st->velocity.set_options(velocity_options);
   est.begin_frame();
   guint unknown_ids = 0;
@@ -364,14 +437,14 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
     }
     est.add_point(static_cast<int>(t.id), cv::Point2d(t.x, t.y));
   }
-  if (unknown_ids > 0) {
-    WARN_ONCE(self, st, kUnknownIds,
-              ("Some tracks are not model points: run featuretrack with the same model-file "
-               "as posit-pose."),
-              "%u track ids ≥ %u model points", unknown_ids, static_cast<guint>(est.model_size()));
-  } else {
-    st->warned &= ~kUnknownIds;
-  }
+  if (unknown_ids == 0)
+    st->unknown_ids.arm();
+  else if (!st->files_differ.said())
+    GST_HAPTIC_WARN_ONCE(
+        st->unknown_ids, self, STREAM, FAILED,
+        ("Some tracks are not model points: run featuretrack with the same "
+         "model-file as posit-pose."),
+        ("%u track ids ≥ %u model points", unknown_ids, static_cast<guint>(est.model_size())));
 
   const pose::PoseEstimate &e = est.estimate();
   warn_about_pose(self, e, tracks->n_tracks);
@@ -379,11 +452,12 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
   pose::PoseVelocity velocity;  // invalid unless measured below
   if (e.valid()) {
     if (time_ok) {
-      velocity = st->velocity.update(e.rotation, e.translation_m, st->time_ns);
-      st->warned &= ~kNoTime;
+      velocity = st->velocity.update(e.rotation, e.translation_m, st->clock.elapsed_ns());
+      st->no_time.arm();
     } else {
-      WARN_ONCE(self, st, kNoTime, ("The video has no time stamps: no velocity can be measured."),
-                "no PTS and no Δt in the tracks meta");
+      GST_HAPTIC_WARN_ONCE(st->no_time, self, STREAM, FAILED,
+                           ("The video has no time stamps: no velocity can be measured."),
+                           ("no PTS, no buffer duration and no frame rate in the caps"));
     }
   }
 
@@ -435,8 +509,9 @@ static gboolean gst_posit_pose_set_caps(GstBaseTransform *trans, GstCaps *incaps
   if (!st->model_loaded) return FALSE;  // start() failed and said why
 
   GST_OBJECT_LOCK(self);
-  const double focal_px = self->focal_length;
-  const double cx_px = self->principal_point_x, cy_px = self->principal_point_y;
+  const double focal_px = self->settings.focal_length_px;
+  const double cx_px = self->settings.principal_point_x_px;
+  const double cy_px = self->settings.principal_point_y_px;
   GST_OBJECT_UNLOCK(self);
   pose::CameraIntrinsics camera = pose::intrinsics_for_stream(st->model, cv::Size(w, h));
   if (focal_px > 0.0) camera.fx_px = camera.fy_px = focal_px;
@@ -450,6 +525,11 @@ static gboolean gst_posit_pose_set_caps(GstBaseTransform *trans, GstCaps *incaps
   const pose::PoseEstimatorOptions options =
       st->estimator ? st->estimator->options() : pose::PoseEstimatorOptions();
   st->estimator = std::make_unique<pose::PoseEstimator>(st->model.model_points_m, camera, options);
+  gint fps_n = 0, fps_d = 1;
+  st->clock.set_frame_period(
+      gst_structure_get_fraction(s, "framerate", &fps_n, &fps_d) && fps_n > 0 && fps_d > 0
+          ? static_cast<int64_t>(gst_util_uint64_scale_int(GST_SECOND, fps_d, fps_n))
+          : haptic::kNoTimeNs);
   reset_state(self, "caps");
   return TRUE;
 }
@@ -480,7 +560,10 @@ static gboolean gst_posit_pose_start(GstBaseTransform *trans) {
 
   st->model_loaded = false;
   st->estimator.reset();
-  st->warned = 0;
+  for (GstHapticWarnOnce *w :
+       {&st->no_tracks, &st->too_few, &st->degenerate, &st->behind_camera, &st->solver_failed,
+        &st->fallback, &st->unknown_ids, &st->no_time, &st->files_differ})
+    w->arm();
   reset_state(self, "start");
   if (path.empty()) {
     GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
@@ -519,6 +602,7 @@ static void gst_posit_pose_finalize(GObject *object) {
   GstPositPose *self = GST_POSIT_POSE(object);
   delete self->state;
   self->state = nullptr;
+  self->settings.~PositPoseSettings();
   g_free(self->model_file);
   self->model_file = nullptr;
   G_OBJECT_CLASS(gst_posit_pose_parent_class)->finalize(object);
@@ -537,6 +621,7 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
                                                 GST_PARAM_MUTABLE_PLAYING);
   const auto ready = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                               GST_PARAM_MUTABLE_READY);
+  const PositPoseSettings defaults;
   g_object_class_install_property(
       gobject_class, PROP_MODEL_FILE,
       g_param_spec_string("model-file", "Model file",
@@ -547,37 +632,41 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_METHOD,
       g_param_spec_enum("method", "Method", "How the pose is found from the tracked points",
-                        gst_posit_pose_method_get_type(), DEFAULT_METHOD, playing));
+                        gst_posit_pose_method_get_type(),
+                        from_pose_method(defaults.estimator.method), playing));
   g_object_class_install_property(
       gobject_class, PROP_REFINE,
       g_param_spec_boolean("refine", "Refine",
                            "Polish the pose by Levenberg-Marquardt on the reprojection error "
                            "(cv::solvePnPRefineLM)",
-                           DEFAULT_REFINE, playing));
+                           defaults.estimator.refine, playing));
   g_object_class_install_property(
       gobject_class, PROP_ANGULAR_VELOCITY,
       g_param_spec_enum("angular-velocity", "Angular velocity",
                         "How the angular velocity is found from two poses",
-                        gst_posit_pose_angular_velocity_get_type(), DEFAULT_ANGULAR_VELOCITY,
+                        gst_posit_pose_angular_velocity_get_type(),
+                        defaults.angular == pose::AngularVelocityMode::EulerDifference
+                            ? GST_POSIT_POSE_ANGULAR_EULER
+                            : GST_POSIT_POSE_ANGULAR_RELATIVE,
                         playing));
   g_object_class_install_property(
       gobject_class, PROP_FOCAL_LENGTH,
       g_param_spec_double("focal-length", "Focal length",
                           "Camera focal length in px (fx = fy); 0: the model file's, else the "
                           "image width. Read when caps are set",
-                          0.0, 1e6, DEFAULT_FOCAL_LENGTH, ready));
+                          0.0, 1e6, defaults.focal_length_px, ready));
   g_object_class_install_property(
       gobject_class, PROP_PRINCIPAL_POINT_X,
       g_param_spec_double("principal-point-x", "Principal point x",
                           "Principal point x in px; negative: the model file's, else the image "
                           "centre (width − 1)/2. Read when caps are set",
-                          -1.0, 1e6, DEFAULT_PRINCIPAL_POINT, ready));
+                          -1.0, 1e6, defaults.principal_point_x_px, ready));
   g_object_class_install_property(
       gobject_class, PROP_PRINCIPAL_POINT_Y,
       g_param_spec_double("principal-point-y", "Principal point y",
                           "Principal point y in px; negative: the model file's, else the image "
                           "centre (height − 1)/2. Read when caps are set",
-                          -1.0, 1e6, DEFAULT_PRINCIPAL_POINT, ready));
+                          -1.0, 1e6, defaults.principal_point_y_px, ready));
 
   gst_element_class_set_static_metadata(
       element_class, "POSIT pose", "Filter/Analyzer/Video",
@@ -602,11 +691,7 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
 
 static void gst_posit_pose_init(GstPositPose *self) {
   self->model_file = nullptr;
-  self->method = DEFAULT_METHOD;
-  self->refine = DEFAULT_REFINE;
-  self->angular_velocity = DEFAULT_ANGULAR_VELOCITY;
-  self->focal_length = DEFAULT_FOCAL_LENGTH;
-  self->principal_point_x = self->principal_point_y = DEFAULT_PRINCIPAL_POINT;
+  new (&self->settings) PositPoseSettings();
   self->state = new PositPoseState();
   gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
 }

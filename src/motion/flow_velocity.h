@@ -17,6 +17,14 @@ namespace haptic {
 
 enum class VelocityEstimator { Mean, Median };
 
+// flowvelocity's properties, with their defaults.
+struct FlowVelocitySettings {
+  // A feature moved when it went at least this far between two frames (px):
+  // a quarter pixel is above LK's sub-pixel noise on a static background.
+  double min_displacement_px = 0.25;
+  VelocityEstimator estimator = VelocityEstimator::Mean;  // the thesis's eq. (2)/(10)
+};
+
 // One feature's positions in two consecutive frames (image px).
 struct MotionSample {
   cv::Point2f prev_px, cur_px;
@@ -34,6 +42,10 @@ class FlowVelocity {
   // samples: features followed from the previous frame; dt_ns > 0.
   FlowVelocityResult estimate(const std::vector<MotionSample> &samples, int64_t dt_ns,
                               double min_displacement_px, VelocityEstimator estimator);
+  FlowVelocityResult estimate(const std::vector<MotionSample> &samples, int64_t dt_ns,
+                              const FlowVelocitySettings &s) {
+    return estimate(samples, dt_ns, s.min_displacement_px, s.estimator);
+  }
 
  private:
   std::vector<double> vx_, vy_;  // scratch for the median, kept between frames

@@ -1,7 +1,7 @@
-# hapticmotion: Δt from time stamps and the region velocity of eq. (1)/(9),
-# (2)/(10).
+# hapticmotion: the frame clock (Δt from time stamps) and the region velocity
+# of eq. (1)/(9), (2)/(10).
 haptic_motion = static_library('hapticmotion',
-  files('frame_interval.cpp', 'flow_velocity.cpp'),
+  files('frame_clock.cpp', 'flow_velocity.cpp'),
   include_directories : core_inc,
   dependencies : [opencv_dep, haptic_features_dep],
   pic : true)

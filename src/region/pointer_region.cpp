@@ -21,29 +21,4 @@ double pointer_side_fraction(double z_m, double depth_m, double base_fraction,
   return std::clamp(base_fraction * (1.0 + 2.0 * z_m / depth_m), min_fraction, 1.0);
 }
 
-bool RegionLock::follow(const std::vector<Track> &tracks, const cv::Rect &roi, cv::Size image_px,
-                        int patience) {
-  if (!engaged_) return true;
-  double dx = 0, dy = 0;
-  int n = 0;
-  for (const Track &t : tracks) {
-    if (t.status != TrackStatus::Tracked) continue;
-    if (!roi.contains(cv::Point(cvFloor(t.prev_px.x), cvFloor(t.prev_px.y)))) continue;
-    dx += t.cur_px.x - t.prev_px.x;
-    dy += t.cur_px.y - t.prev_px.y;
-    ++n;
-  }
-  if (n == 0) {
-    if (++frames_without_tracks_ >= patience) {
-      engaged_ = false;
-      return false;
-    }
-    return true;
-  }
-  frames_without_tracks_ = 0;
-  centre_px_.x = std::clamp(centre_px_.x + dx / n, 0.0, static_cast<double>(image_px.width));
-  centre_px_.y = std::clamp(centre_px_.y + dy / n, 0.0, static_cast<double>(image_px.height));
-  return true;
-}
-
 }  // namespace haptic

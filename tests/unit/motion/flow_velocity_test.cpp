@@ -3,8 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include "motion/frame_interval.h"
-
 using haptic::FlowVelocity;
 using haptic::MotionSample;
 using haptic::VelocityEstimator;
@@ -60,37 +58,4 @@ TEST(FlowVelocity, NoDtOrNoSamplesIsInvalidNeverNaN) {
   r = fv.estimate(s, 1, 0.25, VelocityEstimator::Mean);  // Δt of 1 ns: huge but finite
   EXPECT_TRUE(std::isfinite(r.velocity_px_s[0]));
   EXPECT_NEAR(r.velocity_px_s[0], 4e9, 1.0);
-}
-
-TEST(FrameInterval, PtsFirstThenFallbacksInOrder) {
-  using haptic::frame_interval;
-  using haptic::IntervalSource;
-  using haptic::kNoTimeNs;
-  const int64_t gap = 10 * k30fps_ns;
-  auto r = frame_interval(0, k30fps_ns, 40'000'000, 50'000'000, gap);
-  EXPECT_EQ(r.source, IntervalSource::Pts);
-  EXPECT_EQ(r.dt_ns, k30fps_ns);
-  // Duplicate PTS: the buffer duration.
-  r = frame_interval(k30fps_ns, k30fps_ns, 40'000'000, 50'000'000, gap);
-  EXPECT_EQ(r.source, IntervalSource::Duration);
-  EXPECT_EQ(r.dt_ns, 40'000'000);
-  // Missing PTS and no duration: the caps frame rate.
-  r = frame_interval(kNoTimeNs, k30fps_ns, kNoTimeNs, 50'000'000, gap);
-  EXPECT_EQ(r.source, IntervalSource::Framerate);
-  // Backwards.
-  r = frame_interval(2 * k30fps_ns, k30fps_ns, kNoTimeNs, 50'000'000, gap);
-  EXPECT_EQ(r.source, IntervalSource::Framerate);
-  // A jump by an hour is not the time between two neighbouring frames.
-  r = frame_interval(0, 3'600'000'000'000, 40'000'000, kNoTimeNs, gap);
-  EXPECT_EQ(r.source, IntervalSource::Duration);
-  // Stamps 1 ns apart are broken, not a frame interval.
-  r = frame_interval(k30fps_ns, k30fps_ns + 1, 40'000'000, 50'000'000, gap, k30fps_ns / 10);
-  EXPECT_EQ(r.source, IntervalSource::Duration);
-  EXPECT_EQ(r.dt_ns, 40'000'000);
-  r = frame_interval(0, k30fps_ns, 40'000'000, 50'000'000, gap, k30fps_ns / 10);
-  EXPECT_EQ(r.source, IntervalSource::Pts);
-  // Nothing usable.
-  r = frame_interval(kNoTimeNs, kNoTimeNs, kNoTimeNs, kNoTimeNs, gap);
-  EXPECT_EQ(r.source, IntervalSource::None);
-  EXPECT_EQ(r.dt_ns, 0);
 }
