@@ -161,3 +161,134 @@ TEST(FeatureTrack, DuplicateAndMissingPtsFallBackToDuration) {
   }
   gst_harness_teardown(hh);
 }
+
+namespace {
+
+// featuretrack from `props` on a bus of its own, so its warnings can be read.
+struct Tracker {
+  GstElement *element;
+  GstBus *bus;
+  GstHarness *h;
+  Tracker(const char *props, int w, int h_px) {
+    element = gst_element_factory_make("featuretrack", nullptr);
+    std::istringstream words(props);  // "name=value name=value", as gst-launch takes them
+    for (std::string kv; words >> kv;)
+      gst_util_set_object_arg(G_OBJECT(element), kv.substr(0, kv.find('=')).c_str(),
+                              kv.substr(kv.find('=') + 1).c_str());
+    bus = gst_bus_new();
+    gst_element_set_bus(element, bus);
+    h = gst_harness_new_with_element(element, "sink", "src");
+    gst_harness_set_src_caps_str(h, caps_string(GST_VIDEO_FORMAT_GRAY8, w, h_px).c_str());
+  }
+  ~Tracker() {
+    gst_harness_teardown(h);
+    gst_object_unref(bus);
+  }
+  // Warnings posted since the last call, their texts joined.
+  int warnings(std::string *texts) {
+    int n = 0;
+    while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+      GError *err = nullptr;
+      gst_message_parse_warning(m, &err, nullptr);
+      *texts += std::string(err->message) + "\n";
+      g_error_free(err);
+      gst_message_unref(m);
+      ++n;
+    }
+    return n;
+  }
+};
+
+GstEvent *pointer_event(double x, double y) {
+  GstHapticPointer p = {{x, y, 0}, {1, 0, 0, 0}, {0.12, 0.152, 0.12}, GST_CLOCK_TIME_NONE};
+  return gst_haptic_pointer_event_new(&p);
+}
+
+}  // namespace
+
+// roi-size=0, or a region wholly outside the frame, is an empty region, not
+// a textureless video: the warning says which.
+TEST(FeatureTrack, EmptyRegionIsWarnedAsEmptyNotTextureless) {
+  synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, 320, 240));
+  for (const char *props : {"roi-mode=fixed roi-size=0", "roi-mode=pointer"}) {
+    Tracker t(props, 320, 240);
+    // Far outside the workspace: the square lies wholly outside the frame.
+    if (std::string(props) == "roi-mode=pointer")
+      gst_harness_push_upstream_event(t.h, pointer_event(5.0, -5.0));
+    for (int i = 0; i < 4; ++i) gst_buffer_unref(push_frame(t.h, scene, i));
+    std::string texts;
+    EXPECT_EQ(t.warnings(&texts), 1) << props << ": " << texts;
+    EXPECT_NE(texts.find("The region is empty"), std::string::npos) << texts;
+    EXPECT_EQ(texts.find("textureless"), std::string::npos) << texts;
+  }
+  // A region with texture in it says nothing.
+  Tracker t("roi-mode=fixed roi-size=0.5", 320, 240);
+  for (int i = 0; i < 4; ++i) gst_buffer_unref(push_frame(t.h, scene, i));
+  std::string texts;
+  EXPECT_EQ(t.warnings(&texts), 0) << texts;
+}
+
+// roi-mode=pointer with nothing sending haptic-pointer events: one warning
+// that names the fix, after 30 frames; none when the events come.
+TEST(FeatureTrack, PointerModeWithoutAPointerSourceSaysHowToGetOne) {
+  synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, 320, 240));
+  Tracker t("roi-mode=pointer roi-size=0.5", 320, 240);
+  std::string texts;
+  for (int i = 0; i < 29; ++i) gst_buffer_unref(push_frame(t.h, scene, i));
+  EXPECT_EQ(t.warnings(&texts), 0) << texts;
+  for (int i = 29; i < 60; ++i) gst_buffer_unref(push_frame(t.h, scene, i));
+  EXPECT_EQ(t.warnings(&texts), 1) << texts;
+  EXPECT_NE(texts.find("no haptic-pointer event"), std::string::npos) << texts;
+  EXPECT_NE(texts.find("pointer=true"), std::string::npos) << texts;
+  EXPECT_NE(texts.find("before any tee"), std::string::npos) << texts;
+
+  Tracker fed("roi-mode=pointer roi-size=0.5", 320, 240);
+  for (int i = 0; i < 60; ++i) {
+    gst_harness_push_upstream_event(fed.h, pointer_event(0.0, 0.0));
+    gst_buffer_unref(push_frame(fed.h, scene, i));
+  }
+  std::string none;
+  EXPECT_EQ(fed.warnings(&none), 0) << none;
+}
+
+namespace {
+int g_frame_lines = 0, g_state_lines = 0;
+
+void count_featuretrack_lines(GstDebugCategory *category, GstDebugLevel level, const gchar *,
+                              const gchar *, gint, GObject *, GstDebugMessage *message, gpointer) {
+  if (std::string(gst_debug_category_get_name(category)) != "featuretrack") return;
+  const std::string text = gst_debug_message_get(message);
+  if (level == GST_LEVEL_LOG && text.rfind("frame ", 0) == 0) ++g_frame_lines;
+  if (level == GST_LEVEL_DEBUG) ++g_state_lines;
+}
+}  // namespace
+
+// GST_DEBUG=featuretrack:6 tells the story frame by frame: a LOG line per
+// frame, DEBUG lines for state changes (start, detection).
+TEST(FeatureTrack, DebugLevelSixHasALineForEveryFrame) {
+  constexpr int kFrames = 20;
+  gst_debug_set_active(TRUE);
+  gst_debug_remove_log_function(gst_debug_log_default);
+  gst_debug_add_log_function(count_featuretrack_lines, nullptr, nullptr);
+  gst_debug_set_threshold_from_string("featuretrack:6", TRUE);
+  GstElement *pipe = gst_parse_launch(
+      ("videotestsrc pattern=ball num-buffers=" + std::to_string(kFrames) +
+       " ! video/x-raw,format=GRAY8,width=160,height=120 ! featuretrack ! fakesink")
+          .c_str(),
+      nullptr);
+  ASSERT_NE(pipe, nullptr);
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(pipe);
+  GstMessage *m = gst_bus_timed_pop_filtered(
+      bus, 30 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_EOS);
+  gst_message_unref(m);
+  gst_object_unref(bus);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(pipe);
+  gst_debug_set_threshold_from_string("featuretrack:0", TRUE);
+  gst_debug_remove_log_function(count_featuretrack_lines);
+  EXPECT_GE(g_frame_lines, kFrames);
+  EXPECT_GE(g_state_lines, 1) << "start, caps and detection are said at DEBUG";
+}

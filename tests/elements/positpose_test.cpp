@@ -276,29 +276,88 @@ TEST(PositPose, CoplanarPointsFallBackWithOneWarning) {
   EXPECT_NE(texts.find("used ippe"), std::string::npos) << texts;
 }
 
-TEST(PositPose, ZeroIntervalAndMissingTimeStampsNeverNaN) {
+// One Δt policy with featuretrack (src/motion/frame_clock.h): a duplicated
+// stamp is a broken stamp, not zero time, so Δt is the buffer duration and
+// the next good stamp measures one frame from there. (Before the frame
+// clock, posit-pose took the duplicate as Δt = 0 and gave no velocity for
+// that frame, then 2 frames for the next.)
+TEST(PositPose, DuplicateAndMissingStampsFallBackToDurationNeverNaN) {
   Element el(cube_model_file());
   GstBuffer *out = el.push(cube_buffer(0, 0));
   gst_buffer_unref(out);
-  out = el.push(cube_buffer(1, 0));  // same PTS: Δt = 0
+  out = el.push(cube_buffer(1, 0));  // same PTS: the buffer duration
   const GstHapticMotionMeta *m = gst_buffer_get_haptic_motion_meta(out);
   const GstHapticPoseMeta *p = gst_buffer_get_haptic_pose_meta(out);
   EXPECT_TRUE(p->valid);
-  EXPECT_EQ(m->valid, guint(GST_HAPTIC_DOF_NONE));
+  EXPECT_EQ(m->valid, guint(GST_HAPTIC_DOF_LINEAR | GST_HAPTIC_DOF_ANGULAR));
+  EXPECT_EQ(m->dt, kFrame);
+  EXPECT_LT(cv::norm(cv::Vec3d(m->linear) - cube().truth(1).linear_velocity_m_s), 2e-3)
+      << "the velocity of one frame";
   expect_finite(p, m);
   gst_buffer_unref(out);
   out = el.push(cube_buffer(2, 2 * kFrame));
   m = gst_buffer_get_haptic_motion_meta(out);
   EXPECT_EQ(m->valid, guint(GST_HAPTIC_DOF_LINEAR | GST_HAPTIC_DOF_ANGULAR));
-  EXPECT_EQ(m->dt, 2 * kFrame);  // from the pose kept at PTS 0
+  EXPECT_EQ(m->dt, kFrame);  // from the duplicate's time, PTS 0 + one duration
   gst_buffer_unref(out);
-  // No PTS: the tracks' Δt carries the time on.
+  // No PTS: the buffer duration carries the time on.
   out = el.push(cube_buffer(3, GST_CLOCK_TIME_NONE));
   m = gst_buffer_get_haptic_motion_meta(out);
   EXPECT_EQ(m->valid, guint(GST_HAPTIC_DOF_LINEAR | GST_HAPTIC_DOF_ANGULAR));
   EXPECT_EQ(m->dt, kFrame);
   expect_finite(gst_buffer_get_haptic_pose_meta(out), m);
   gst_buffer_unref(out);
+  EXPECT_EQ(el.warnings(), 0);
+}
+
+// The first frame of featuretrack's model points (NEW, id = row, at its
+// file's image_points) is checked against posit-pose's own file.
+GstBuffer *seeded_buffer(const std::vector<cv::Point2d> &image_px) {
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, 64, nullptr);
+  GST_BUFFER_PTS(buf) = 0;
+  GST_BUFFER_DURATION(buf) = kFrame;
+  GstHapticTracksMeta *t = gst_buffer_add_haptic_tracks_meta(buf, guint(image_px.size()));
+  t->roi = GstHapticRect{0, 0, 640, 480};
+  t->dt = GST_CLOCK_TIME_NONE;
+  for (size_t i = 0; i < image_px.size(); ++i)
+    t->tracks[i] = GstHapticTrack{guint32(i),           0,
+                                  float(image_px[i].x), float(image_px[i].y),
+                                  float(image_px[i].x), float(image_px[i].y),
+                                  GST_HAPTIC_TRACK_NEW, {0, 0, 0}};
+  return buf;
+}
+
+TEST(PositPose, SameModelFileGivesNoWarningOnTheFirstFrame) {
+  Element el(cube_model_file());
+  gst_buffer_unref(el.push(seeded_buffer(cube().file.image_points_px)));
+  std::string texts;
+  EXPECT_EQ(el.warnings(&texts), 0) << texts;
+}
+
+TEST(PositPose, ModelFilesThatDifferInPositionsAreNamed) {
+  Element el(cube_model_file());
+  std::vector<cv::Point2d> other = cube().file.image_points_px;
+  other[5] += cv::Point2d(12, -4);  // another file: a point 12.6 px off
+  other[9] += cv::Point2d(3, 0);
+  for (int f = 0; f < 3; ++f) gst_buffer_unref(el.push(seeded_buffer(other)));
+  std::string texts;
+  EXPECT_EQ(el.warnings(&texts), 1) << texts;
+  EXPECT_NE(texts.find("do not read the same model file"), std::string::npos) << texts;
+  EXPECT_NE(texts.find("point 5"), std::string::npos) << texts;
+  EXPECT_NE(texts.find("2 of 27 points"), std::string::npos) << texts;
+  EXPECT_EQ(texts.find("cannot handle"), std::string::npos) << texts;
+}
+
+TEST(PositPose, ModelFilesThatDifferInRowsAreNamed) {
+  Element el(cube_model_file());
+  std::vector<cv::Point2d> more = cube().file.image_points_px;
+  for (int k = 0; k < 4; ++k) more.emplace_back(100 + 10 * k, 100);
+  gst_buffer_unref(el.push(seeded_buffer(more)));
+  std::string texts;
+  EXPECT_EQ(el.warnings(&texts), 1) << texts;
+  EXPECT_NE(texts.find("ids up to 30"), std::string::npos) << texts;
+  EXPECT_NE(texts.find("has 27 rows"), std::string::npos) << texts;
+  EXPECT_EQ(texts.find("Some tracks are not model points"), std::string::npos) << texts;
 }
 
 TEST(PositPose, NoTracksMetaWarnsOnceAndAddsNothing) {
