@@ -219,3 +219,31 @@ TEST(Active3Dof, RegionsOutsideTinyOrWholeNeverCrash) {
   EXPECT_EQ(o.n_tracks, 0u);
   EXPECT_EQ(o.fx, 0.0);
 }
+
+// locked=FALSE lets go: the region stays where it was and no longer follows;
+// locked=TRUE picks again at roi-x/roi-y.
+TEST(Active3Dof, LockedFalseLetsGoAndTruePicksAgain) {
+  synth::SceneParams sp = synth::default_objects_scene(kW, kH);
+  sp.n_frames = 40;
+  synth::SceneRenderer scene(sp);
+  Chain chain("roi-mode=lock roi-x=0.225 roi-y=0.27 roi-size=0.15");
+  GstElement *track = gst_harness_find_element(chain.h, "featuretrack");
+  ASSERT_NE(track, nullptr);
+  Chain::Out o{};
+  for (int i = 0; i < 10; ++i) o = chain.push(scene, i);
+  EXPECT_GT(o.roi.x, 0.225 * kW - 0.075 * kH + 20) << "followed the object right";
+  g_object_set(track, "locked", FALSE, nullptr);
+  gboolean locked = TRUE;
+  g_object_get(track, "locked", &locked, nullptr);
+  EXPECT_FALSE(locked);
+  const Chain::Out let_go = chain.push(scene, 10);
+  for (int i = 11; i < 20; ++i) {
+    o = chain.push(scene, i);
+    EXPECT_FLOAT_EQ(o.roi.x, let_go.roi.x) << "frame " << i;
+    EXPECT_FLOAT_EQ(o.roi.y, let_go.roi.y) << "frame " << i;
+  }
+  g_object_set(track, "locked", TRUE, nullptr);
+  o = chain.push(scene, 20);
+  EXPECT_NEAR(o.roi.x + o.roi.width / 2, 0.225 * kW, 1.0) << "picked again at roi-x";
+  gst_object_unref(track);
+}
