@@ -6,16 +6,19 @@
 // featuretrack feeds it (settings, pointer and navigation events, lock
 // requests, each frame's tracks) and asks it (this frame's region, whether
 // the lock was lost on this frame, whether it is locked). The lock is one
-// state machine (LockState):
+// state machine (LockState), in place of flags for "engaged", "requested"
+// and "released":
 //
-//   Picking ──first lock-mode frame──▶ Following ──no track followed inside
-//      ▲                                   │        for kLockPatienceFrames──▶ Lost
-//      └── request_lock() (locked=TRUE, a click) from any state; reset() from
-//          Following or Lost (after a flush the old centre means nothing)
-//   let_go() (locked=FALSE) from any state ──▶ Released
+//   Picking    the next lock-mode frame picks: the start, request_lock()
+//              (locked=TRUE, a click in lock mode) from any state, and
+//              reset() from Following or Lost (after a flush the old centre
+//              means nothing);
+//   Following  picked; moves with the tracks followed inside it;
+//   Lost       no track followed inside it for kLockPatienceFrames;
+//   Released   let_go() (locked=FALSE) from any state; reset() keeps it.
 //
-// Lost and Released keep the region where it was; only request_lock() picks
-// again. Picking picks at the pointer when the user has pointed, else at
+// Lost and Released keep the region where it was until Picking comes
+// round again. Picking picks at the pointer when the user has pointed, else at
 // roi-x/roi-y.
 //
 // Thread safety: events and settings arrive on other threads (the
