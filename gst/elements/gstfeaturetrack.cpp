@@ -384,7 +384,7 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
       m.status = static_cast<guint8>(t.status);
       ++n_status[m.status];
     }
-    if (st->tracker.detected_last_frame())
+    if (st->tracker.detected_last_frame() && n_status[0] > 0)  // a detection that found some
       GST_DEBUG_OBJECT(self, "detected corners: %u new, %u tracks now", n_status[0],
                        static_cast<guint>(tracks.size()));
     GST_LOG_OBJECT(self,
