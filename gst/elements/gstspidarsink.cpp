@@ -2,40 +2,40 @@
  * SECTION:element-spidarsink
  * @title: spidarsink
  *
- * Renders the #GstHapticForceMeta of each video buffer on a SPIDAR-G, at the
- * buffer's time on the pipeline clock (sync=true), so the hand feels the
- * motion when the eye sees it. Components not marked valid are zero; a buffer
- * without force renders zero force.
+ * Renders the #GstHapticForceMeta of each video buffer on a SPIDAR-G. A
+ * #GstHapticSink: the base takes the force at the buffer's time (sync=true),
+ * applies fmax and tau-max, zeroes on EOS, pause and flush, records to
+ * `location`, posts the stats and sends the pointer upstream
+ * (gst/libs/gst/haptic/README.md, "Writing a sink for your device"); this
+ * element opens the SPIDAR-G and runs its servo.
  *
  * The device runs its own 1 kHz servo thread (src/spidar/servo): it shapes
  * each new target over `smoothing` ms so frame-rate steps are not felt,
  * distributes force and torque over the eight strings, and reads the grip
  * pose every tick. Streaming never waits on it and it never waits on
  * streaming. A watchdog ramps the force to zero when no frame arrives for
- * `watchdog` ms. Force goes to zero on EOS, pause and flush, and the strings
- * to minimum tension on stop and on error.
+ * `watchdog` ms. The strings go to minimum tension on stop and on error.
  *
  * device=auto (default) uses a SPIDAR-G on USB (0x0CEC:0x0205) when one is
  * attached, else the simulated one with a warning; device=usb insists on the
  * hardware; device=sim drives a simulated controller that speaks the same USB
- * packets; device=record drives none. With location set, one CSV row per
- * rendered buffer is written: `pts_ns,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm`.
+ * packets; device=record opens none and only records to location (the base
+ * class's CSV: `pts_ns,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm`).
  *
  * Once per rendered frame the grip pose goes upstream as a custom
  * "haptic-pointer" event (gst_haptic_pointer_event_new()), for the elements
- * that let the user point (featuretrack roi-mode=pointer). Every
- * `stats-interval` ms an element message "spidarsink-stats" reports the servo
- * rate, jitter, overruns, QP residual and saturated strings; the `stats`
- * property reads the same at any time.
+ * that let the user point (featuretrack roi-mode=pointer). The stats
+ * ("spidarsink-stats" message, `stats` property) add to the base's the servo
+ * rate, jitter, overruns, QP residual, saturated strings and tensions, and on
+ * device=sim what the simulated hand feels.
  *
- * qp-weights=accurate (default) distributes force and torque so that every
- * feasible wrench comes back exactly; qp-weights=spec uses the weights of
+ * Every default (fmax, tau-max, smoothing, watchdog, qp-weights) is the
+ * servo's, haptic::spidar::ServoConfig{} (src/spidar/servo.h).
+ * qp-weights=accurate distributes force and torque so that every feasible
+ * wrench comes back exactly; qp-weights=spec uses the weights of
  * Springhead's SPIDAR code (s = 0.3), measured here to render 4.05 N of a
  * 5 N push and no torque at all at the centre of a G6X3 (stats report the
  * residual either way).
- *
- * The sink answers the allocation query with GstVideoMeta, so a tee in front
- * of it keeps offering video meta to the other branch.
  *
  * ## Example launch line
  * |[
@@ -46,14 +46,8 @@
 #include "gstspidarsink.h"
 
 #include <gst/haptic/hapticmeta.h>
-#include <gst/video/video.h>
 
-#include <atomic>
-#include <cerrno>
-#include <cmath>
-#include <cstdio>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "geometry/quaternion.h"
@@ -68,22 +62,16 @@ namespace spidar = haptic::spidar;
 enum {
   PROP_0,
   PROP_DEVICE,
-  PROP_LOCATION,
   PROP_FRAME,
   PROP_TENSION_MIN,
   PROP_TENSION_MAX,
-  PROP_FMAX,
-  PROP_TAUMAX,
   PROP_SMOOTHING,
   PROP_WATCHDOG,
-  PROP_STATS_INTERVAL,
   PROP_USB_BUS,
   PROP_USB_ADDRESS,
   PROP_USB_SERIAL,
   PROP_SIM_HAND,
-  PROP_POINTER,
   PROP_QP_WEIGHTS,
-  PROP_STATS,
 };
 
 typedef enum {
@@ -91,67 +79,53 @@ typedef enum {
   GST_SPIDAR_QP_SPEC = 1,     /* s = 0.3: smoother tensions, weaker force, no torque */
 } GstSpidarQpWeights;
 
-#define DEFAULT_DEVICE GST_SPIDAR_DEVICE_AUTO
-#define DEFAULT_FRAME GST_SPIDAR_FRAME_G6X3
-#define DEFAULT_FMAX 10.0           /* N, device limit on |F| */
-#define DEFAULT_TAUMAX 0.3          /* N·m, device limit on |τ| */
-#define DEFAULT_SMOOTHING 33.0      /* ms: about one frame at 30 fps */
-#define DEFAULT_WATCHDOG 250.0      /* ms */
-#define DEFAULT_STATS_INTERVAL 1000 /* ms, 0 = none */
+static spidar::TensionWeights weights_of(GstSpidarQpWeights w) {
+  return w == GST_SPIDAR_QP_SPEC ? spidar::TensionWeights::spec()
+                                 : spidar::TensionWeights::accurate();
+}
 
-/* Settings, under the object lock; copied at start(). */
+/* The preset that equals the servo's default weights, so that the servo's
+ * config stays the one source of the default. */
+static GstSpidarQpWeights default_qp_weights() {
+  const spidar::TensionWeights d = spidar::ServoConfig{}.weights;
+  const spidar::TensionWeights spec = spidar::TensionWeights::spec();
+  const bool is_spec = d.lambda_t == spec.lambda_t && d.lambda_r == spec.lambda_r && d.s == spec.s;
+  return is_spec ? GST_SPIDAR_QP_SPEC : GST_SPIDAR_QP_ACCURATE;
+}
+
+/* Settings, under the object lock; copied at open(). The servo's own
+ * defaults, haptic::spidar::ServoConfig{}, are the element's. */
 struct SpidarSettings {
-  GstSpidarDevice device = DEFAULT_DEVICE;
-  std::string location;
-  GstSpidarFrame frame = DEFAULT_FRAME;
+  GstSpidarDevice device = GST_SPIDAR_DEVICE_AUTO;
+  GstSpidarFrame frame = GST_SPIDAR_FRAME_G6X3;
   double tension_min_n = 0.0; /* 0: the frame's */
   double tension_max_n = 0.0;
-  double fmax_n = DEFAULT_FMAX;
-  double taumax_nm = DEFAULT_TAUMAX;
-  double smoothing_ms = DEFAULT_SMOOTHING;
-  double watchdog_ms = DEFAULT_WATCHDOG;
-  guint stats_interval_ms = DEFAULT_STATS_INTERVAL;
+  double smoothing_ms = spidar::ServoConfig{}.smoothing_ms;
+  double watchdog_ms = spidar::ServoConfig{}.watchdog_ms;
   int usb_bus = -1, usb_address = -1;
   std::string usb_serial;
   std::string sim_hand;
-  bool pointer = true;
-  GstSpidarQpWeights qp_weights = GST_SPIDAR_QP_ACCURATE;
+  GstSpidarQpWeights qp_weights = default_qp_weights();
 };
 
-/* What lives between start() and stop(). The servo thread owns the device;
- * this side only hands targets in and reads state out, lock-free. */
-struct SpidarRun {
+/* The opened SPIDAR-G, from open() to close(). The servo thread owns the
+ * device; this side only hands targets in and reads state out, lock-free.
+ * The base calls set_target, get_pointer and add_stats only while it is
+ * open, so none of them asks whether there is one. */
+struct SpidarDevice {
   std::unique_ptr<spidar::Servo> servo;
   spidar::SimController *sim = nullptr; /* owned by servo, when simulated */
-  FILE *csv = nullptr;
   double workspace_m[3] = {0, 0, 0};
-  gint64 last_stats_ns = 0;
-  std::string device_name = "none";
-};
-
-struct SpidarSinkState {
-  SpidarSettings settings; /* under the object lock */
-  std::mutex run_lock;     /* guards `run` being replaced (start/stop vs property reads) */
-  std::unique_ptr<SpidarRun> run;
-  /* last rendered target and counters, for the stats property */
-  std::mutex last_lock;
-  double force_n[3] = {0, 0, 0}, torque_nm[3] = {0, 0, 0};
-  guint64 rendered = 0, zeroed = 0, pointer_events = 0;
-  spidar::ServoStats final_stats; /* kept from the last run after stop */
-  bool have_final_stats = false;
-  std::string final_device = "none";
-  bool warned_no_force = false;
+  std::string name;
 };
 
 struct _GstSpidarSink {
-  GstBaseSink parent;
-  SpidarSinkState *state;
+  GstHapticSink parent;
+  SpidarSettings *settings;
+  std::unique_ptr<SpidarDevice> *device;
 };
 
-static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
-    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
-
-G_DEFINE_TYPE(GstSpidarSink, gst_spidar_sink, GST_TYPE_BASE_SINK)
+G_DEFINE_TYPE(GstSpidarSink, gst_spidar_sink, GST_TYPE_HAPTIC_SINK)
 GST_ELEMENT_REGISTER_DEFINE(spidarsink, "spidarsink", GST_RANK_NONE, GST_TYPE_SPIDAR_SINK)
 
 static GType gst_spidar_device_get_type(void) {
@@ -206,91 +180,11 @@ static spidar::FramePreset preset_of(GstSpidarFrame f) {
   return spidar::g6x3_frame();
 }
 
-static void remember_target(GstSpidarSink *self, const double f[3], const double t[3]) {
-  std::lock_guard<std::mutex> g(self->state->last_lock);
-  for (int i = 0; i < 3; ++i) {
-    self->state->force_n[i] = f[i];
-    self->state->torque_nm[i] = t[i];
-  }
-}
-
-/* Zero force (EOS, pause, flush): the servo ramps there over `smoothing`. */
-static void set_zero(GstSpidarSink *self, const char *why) {
-  static const double zero[3] = {0, 0, 0};
-  GST_DEBUG_OBJECT(self, "force to zero: %s", why);
-  {
-    std::lock_guard<std::mutex> g(self->state->run_lock);
-    if (self->state->run && self->state->run->servo) self->state->run->servo->set_zero();
-  }
-  remember_target(self, zero, zero);
-  std::lock_guard<std::mutex> g(self->state->last_lock);
-  ++self->state->zeroed;
-}
-
-static void add_servo_stats(GstStructure *s, const spidar::ServoStats &st) {
-  double tmax = 0, tmin = 1e9;
-  for (double t : st.tension_n) {
-    tmax = std::max(tmax, t);
-    tmin = std::min(tmin, t);
-  }
-  gst_structure_set(
-      s, "servo-running", G_TYPE_BOOLEAN, st.running, "realtime", G_TYPE_BOOLEAN, st.realtime,
-      "ticks", G_TYPE_UINT64, static_cast<guint64>(st.ticks), "rate-hz", G_TYPE_DOUBLE, st.rate_hz,
-      "period-error-p50-ns", G_TYPE_INT64, static_cast<gint64>(st.period_error_p50_ns),
-      "period-error-p99-ns", G_TYPE_INT64, static_cast<gint64>(st.period_error_p99_ns),
-      "period-error-max-ns", G_TYPE_INT64, static_cast<gint64>(st.period_error_max_ns), "overruns",
-      G_TYPE_UINT64, static_cast<guint64>(st.overruns), "rejected-targets", G_TYPE_UINT64,
-      static_cast<guint64>(st.rejected_targets), "clamped-targets", G_TYPE_UINT64,
-      static_cast<guint64>(st.clamped_targets), "transport-errors", G_TYPE_UINT64,
-      static_cast<guint64>(st.transport_errors), "qp-force-residual-n", G_TYPE_DOUBLE,
-      st.qp_force_residual_n, "qp-torque-residual-nm", G_TYPE_DOUBLE, st.qp_torque_residual_nm,
-      "saturated-strings", G_TYPE_INT, st.saturated_strings, "saturated-ticks", G_TYPE_UINT64,
-      static_cast<guint64>(st.saturated_ticks), "latency-p50-ns", G_TYPE_INT64,
-      static_cast<gint64>(st.latency_p50_ns), "latency-max-ns", G_TYPE_INT64,
-      static_cast<gint64>(st.latency_max_ns), "watchdog-trips", G_TYPE_UINT64,
-      static_cast<guint64>(st.watchdog_trips), "applied-fx", G_TYPE_DOUBLE, st.applied_force_n[0],
-      "applied-fy", G_TYPE_DOUBLE, st.applied_force_n[1], "applied-fz", G_TYPE_DOUBLE,
-      st.applied_force_n[2], "tension-max-n", G_TYPE_DOUBLE, tmax, "tension-min-n", G_TYPE_DOUBLE,
-      tmin, nullptr);
-}
-
-static GstStructure *make_stats(GstSpidarSink *self) {
-  SpidarSinkState *st = self->state;
-  GstStructure *s;
-  {
-    std::lock_guard<std::mutex> g(st->last_lock);
-    s = gst_structure_new("spidarsink-stats", "rendered", G_TYPE_UINT64, st->rendered, "zeroed",
-                          G_TYPE_UINT64, st->zeroed, "pointer-events", G_TYPE_UINT64,
-                          st->pointer_events, "fx", G_TYPE_DOUBLE, st->force_n[0], "fy",
-                          G_TYPE_DOUBLE, st->force_n[1], "fz", G_TYPE_DOUBLE, st->force_n[2], "tx",
-                          G_TYPE_DOUBLE, st->torque_nm[0], "ty", G_TYPE_DOUBLE, st->torque_nm[1],
-                          "tz", G_TYPE_DOUBLE, st->torque_nm[2], nullptr);
-  }
-  std::lock_guard<std::mutex> g(st->run_lock);
-  if (st->run && st->run->servo) {
-    gst_structure_set(s, "device", G_TYPE_STRING, st->run->device_name.c_str(), nullptr);
-    add_servo_stats(s, st->run->servo->stats());
-    if (st->run->sim) {
-      /* What the simulated hand feels: the strings' force on the grip. */
-      const spidar::SimSnapshot snap = st->run->sim->snapshot();
-      gst_structure_set(s, "sim-fx", G_TYPE_DOUBLE, snap.string_force_n[0], "sim-fy", G_TYPE_DOUBLE,
-                        snap.string_force_n[1], "sim-fz", G_TYPE_DOUBLE, snap.string_force_n[2],
-                        "grip-x", G_TYPE_DOUBLE, snap.grip.position_m[0], "grip-y", G_TYPE_DOUBLE,
-                        snap.grip.position_m[1], "grip-z", G_TYPE_DOUBLE, snap.grip.position_m[2],
-                        nullptr);
-    }
-  } else {
-    gst_structure_set(s, "device", G_TYPE_STRING, st->final_device.c_str(), nullptr);
-    if (st->have_final_stats) add_servo_stats(s, st->final_stats);
-  }
-  return s;
-}
-
 static void gst_spidar_sink_set_property(GObject *object, guint prop_id, const GValue *value,
                                          GParamSpec *pspec) {
   GstSpidarSink *self = GST_SPIDAR_SINK(object);
   GST_OBJECT_LOCK(self);
-  SpidarSettings &s = self->state->settings;
+  SpidarSettings &s = *self->settings;
   auto str = [&](std::string &dst) {
     const gchar *v = g_value_get_string(value);
     dst = v ? v : "";
@@ -298,9 +192,6 @@ static void gst_spidar_sink_set_property(GObject *object, guint prop_id, const G
   switch (prop_id) {
     case PROP_DEVICE:
       s.device = static_cast<GstSpidarDevice>(g_value_get_enum(value));
-      break;
-    case PROP_LOCATION:
-      str(s.location);
       break;
     case PROP_FRAME:
       s.frame = static_cast<GstSpidarFrame>(g_value_get_enum(value));
@@ -311,20 +202,11 @@ static void gst_spidar_sink_set_property(GObject *object, guint prop_id, const G
     case PROP_TENSION_MAX:
       s.tension_max_n = g_value_get_double(value);
       break;
-    case PROP_FMAX:
-      s.fmax_n = g_value_get_double(value);
-      break;
-    case PROP_TAUMAX:
-      s.taumax_nm = g_value_get_double(value);
-      break;
     case PROP_SMOOTHING:
       s.smoothing_ms = g_value_get_double(value);
       break;
     case PROP_WATCHDOG:
       s.watchdog_ms = g_value_get_double(value);
-      break;
-    case PROP_STATS_INTERVAL:
-      s.stats_interval_ms = g_value_get_uint(value);
       break;
     case PROP_USB_BUS:
       s.usb_bus = g_value_get_int(value);
@@ -337,9 +219,6 @@ static void gst_spidar_sink_set_property(GObject *object, guint prop_id, const G
       break;
     case PROP_SIM_HAND:
       str(s.sim_hand);
-      break;
-    case PROP_POINTER:
-      s.pointer = g_value_get_boolean(value);
       break;
     case PROP_QP_WEIGHTS:
       s.qp_weights = static_cast<GstSpidarQpWeights>(g_value_get_enum(value));
@@ -354,21 +233,14 @@ static void gst_spidar_sink_set_property(GObject *object, guint prop_id, const G
 static void gst_spidar_sink_get_property(GObject *object, guint prop_id, GValue *value,
                                          GParamSpec *pspec) {
   GstSpidarSink *self = GST_SPIDAR_SINK(object);
-  if (prop_id == PROP_STATS) {
-    g_value_take_boxed(value, make_stats(self));
-    return;
-  }
   GST_OBJECT_LOCK(self);
-  const SpidarSettings &s = self->state->settings;
+  const SpidarSettings &s = *self->settings;
   auto str = [&](const std::string &v) {
     g_value_set_string(value, v.empty() ? nullptr : v.c_str());
   };
   switch (prop_id) {
     case PROP_DEVICE:
       g_value_set_enum(value, s.device);
-      break;
-    case PROP_LOCATION:
-      str(s.location);
       break;
     case PROP_FRAME:
       g_value_set_enum(value, s.frame);
@@ -379,20 +251,11 @@ static void gst_spidar_sink_get_property(GObject *object, guint prop_id, GValue 
     case PROP_TENSION_MAX:
       g_value_set_double(value, s.tension_max_n);
       break;
-    case PROP_FMAX:
-      g_value_set_double(value, s.fmax_n);
-      break;
-    case PROP_TAUMAX:
-      g_value_set_double(value, s.taumax_nm);
-      break;
     case PROP_SMOOTHING:
       g_value_set_double(value, s.smoothing_ms);
       break;
     case PROP_WATCHDOG:
       g_value_set_double(value, s.watchdog_ms);
-      break;
-    case PROP_STATS_INTERVAL:
-      g_value_set_uint(value, s.stats_interval_ms);
       break;
     case PROP_USB_BUS:
       g_value_set_int(value, s.usb_bus);
@@ -406,9 +269,6 @@ static void gst_spidar_sink_get_property(GObject *object, guint prop_id, GValue 
     case PROP_SIM_HAND:
       str(s.sim_hand);
       break;
-    case PROP_POINTER:
-      g_value_set_boolean(value, s.pointer);
-      break;
     case PROP_QP_WEIGHTS:
       g_value_set_enum(value, s.qp_weights);
       break;
@@ -419,14 +279,23 @@ static void gst_spidar_sink_get_property(GObject *object, guint prop_id, GValue 
   GST_OBJECT_UNLOCK(self);
 }
 
-/* Opens the device the settings ask for; nullptr (with an element error
- * posted) when it cannot. The choice itself is src/spidar/device. */
-static std::unique_ptr<SpidarRun> open_run(GstSpidarSink *self, const SpidarSettings &s) {
-  auto run = std::make_unique<SpidarRun>();
-  const spidar::FramePreset frame = preset_of(s.frame);
-  for (int i = 0; i < 3; ++i) run->workspace_m[i] = 2.0 * frame.half_size_m[i];
-  if (s.device == GST_SPIDAR_DEVICE_RECORD) return run;
+/* GstHapticSink.open: the device the settings ask for, its servo running.
+ * The choice itself is src/spidar/device. */
+static gboolean gst_spidar_sink_open(GstHapticSink *sink) {
+  GstSpidarSink *self = GST_SPIDAR_SINK(sink);
+  GST_OBJECT_LOCK(self);
+  const SpidarSettings s = *self->settings;
+  GST_OBJECT_UNLOCK(self);
+  if (s.device == GST_SPIDAR_DEVICE_RECORD) {
+    gst_haptic_sink_set_device(sink, nullptr); /* the base records to location */
+    return TRUE;
+  }
+  double fmax_n = 0, taumax_nm = 0;
+  g_object_get(self, "fmax", &fmax_n, "tau-max", &taumax_nm, nullptr);
 
+  auto dev = std::make_unique<SpidarDevice>();
+  const spidar::FramePreset frame = preset_of(s.frame);
+  for (int i = 0; i < 3; ++i) dev->workspace_m[i] = 2.0 * frame.half_size_m[i];
   spidar::DeviceRequest req;
   req.kind = s.device == GST_SPIDAR_DEVICE_USB   ? spidar::DeviceKind::kUsb
              : s.device == GST_SPIDAR_DEVICE_SIM ? spidar::DeviceKind::kSim
@@ -436,262 +305,148 @@ static std::unique_ptr<SpidarRun> open_run(GstSpidarSink *self, const SpidarSett
   req.usb.serial = s.usb_serial;
   req.sim.frame = frame;
   req.sim_hand_path = s.sim_hand;
-  spidar::OpenedDevice dev;
+  spidar::OpenedDevice opened;
   std::string error;
-  if (!spidar::open_device(req, &dev, &error)) {
+  if (!spidar::open_device(req, &opened, &error)) {
     GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ_WRITE, ("%s", error.c_str()),
                       ("device=%s", spidar::device_kind_name(req.kind)));
-    return nullptr;
+    return FALSE;
   }
-  if (!dev.warning.empty())
-    GST_ELEMENT_WARNING(self, RESOURCE, NOT_FOUND, ("%s", dev.warning.c_str()),
+  if (!opened.warning.empty())
+    GST_ELEMENT_WARNING(self, RESOURCE, NOT_FOUND, ("%s", opened.warning.c_str()),
                         ("set device=sim to silence this, device=usb to require the hardware"));
-  run->sim = dev.sim;
-  run->device_name = dev.transport->description();
+  dev->sim = opened.sim;
+  dev->name = opened.transport->description();
 
   spidar::ServoConfig cfg = spidar::ServoConfig::for_frame(frame);
   if (s.tension_min_n > 0) cfg.tension_min_n = s.tension_min_n;
   if (s.tension_max_n > 0) cfg.tension_max_n = s.tension_max_n;
-  cfg.fmax_n = s.fmax_n;
-  cfg.taumax_nm = s.taumax_nm;
+  cfg.fmax_n = fmax_n;
+  cfg.taumax_nm = taumax_nm;
   cfg.smoothing_ms = s.smoothing_ms;
   cfg.watchdog_ms = s.watchdog_ms;
-  cfg.weights = s.qp_weights == GST_SPIDAR_QP_SPEC ? spidar::TensionWeights::spec()
-                                                   : spidar::TensionWeights::accurate();
-  run->servo = std::make_unique<spidar::Servo>(std::move(dev.transport), cfg);
-  if (!run->servo->start(&error)) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", error.c_str()),
-                      ("%s", run->device_name.c_str()));
-    return nullptr;
+  cfg.weights = weights_of(s.qp_weights);
+  dev->servo = std::make_unique<spidar::Servo>(std::move(opened.transport), cfg);
+  if (!dev->servo->start(&error)) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", error.c_str()), ("%s", dev->name.c_str()));
+    return FALSE;
   }
-  const spidar::ServoStats st = run->servo->stats();
+  const spidar::ServoStats st = dev->servo->stats();
   if (!st.realtime)
     GST_INFO_OBJECT(self, "servo runs without real-time priority (%s); jitter may be higher",
                     g_strerror(st.realtime_errno));
-  GST_INFO_OBJECT(self, "rendering on %s", run->device_name.c_str());
-  return run;
-}
-
-static gboolean gst_spidar_sink_start(GstBaseSink *sink) {
-  GstSpidarSink *self = GST_SPIDAR_SINK(sink);
-  SpidarSinkState *st = self->state;
-  GST_OBJECT_LOCK(self);
-  const SpidarSettings s = st->settings;
-  GST_OBJECT_UNLOCK(self);
-  {
-    std::lock_guard<std::mutex> g(st->last_lock);
-    st->rendered = st->zeroed = st->pointer_events = 0;
-    st->warned_no_force = false;
-  }
-  if (s.device == GST_SPIDAR_DEVICE_RECORD && s.location.empty()) {
-    GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
-                      ("device=record needs a file to write: set location=FILE.csv."), (nullptr));
-    return FALSE;
-  }
-  std::unique_ptr<SpidarRun> run = open_run(self, s);
-  if (!run) return FALSE;
-  if (!s.location.empty()) {
-    run->csv = fopen(s.location.c_str(), "w");
-    if (!run->csv) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_WRITE,
-                        ("Could not open \"%s\" for writing the forces: %s.", s.location.c_str(),
-                         g_strerror(errno)),
-                        (nullptr));
-      if (run->servo) run->servo->stop();
-      return FALSE;
-    }
-    fputs("pts_ns,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm\n", run->csv);
-  }
-  std::lock_guard<std::mutex> g(st->run_lock);
-  st->run = std::move(run);
+  gst_haptic_sink_set_device(sink, dev->name.c_str());
+  *self->device = std::move(dev);
   return TRUE;
 }
 
-static gboolean gst_spidar_sink_stop(GstBaseSink *sink) {
+/* GstHapticSink.set_target: a hand-off to the servo thread, never a wait. */
+static GstFlowReturn gst_spidar_sink_set_target(GstHapticSink *sink, const gdouble force_n[3],
+                                                const gdouble torque_nm[3], GstClockTime pts) {
   GstSpidarSink *self = GST_SPIDAR_SINK(sink);
-  SpidarSinkState *st = self->state;
-  std::unique_ptr<SpidarRun> run;
-  {
-    std::lock_guard<std::mutex> g(st->run_lock);
-    run = std::move(st->run);
+  const SpidarDevice &dev = **self->device;
+  if (const auto failure = dev.servo->failure()) {
+    GST_ELEMENT_ERROR(self, RESOURCE, FAILED, ("%s", failure->c_str()), ("%s", dev.name.c_str()));
+    return GST_FLOW_ERROR;
   }
-  set_zero(self, "stop");
-  if (!run) return TRUE;
-  gboolean ok = TRUE;
-  if (run->servo) {
-    run->servo->stop(); /* ramps to minimum tension, sends it, joins */
-    st->final_stats = run->servo->stats();
-    st->have_final_stats = true;
-  }
-  st->final_device = run->device_name;
-  if (run->csv && fclose(run->csv) != 0) {
-    GST_ELEMENT_ERROR(self, RESOURCE, WRITE,
-                      ("Could not finish writing the forces: %s.", g_strerror(errno)), (nullptr));
-    ok = FALSE;
-  }
-  return ok;
-}
-
-static void post_stats(GstSpidarSink *self) {
-  GstStructure *s = make_stats(self);
-  gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
-}
-
-static GstFlowReturn gst_spidar_sink_render(GstBaseSink *sink, GstBuffer *buf) {
-  GstSpidarSink *self = GST_SPIDAR_SINK(sink);
-  SpidarSinkState *st = self->state;
-  SpidarRun *run = st->run.get(); /* streaming thread: start/stop are not concurrent with it */
-  if (!run) return GST_FLOW_FLUSHING;
-
-  double force_n[3] = {0, 0, 0}, torque_nm[3] = {0, 0, 0};
-  const GstHapticForceMeta *f = gst_buffer_get_haptic_force_meta(buf);
-  if (f) {
-    for (int i = 0; i < 3; ++i) {
-      if (f->valid & (GST_HAPTIC_DOF_X << i)) force_n[i] = f->force[i];
-      if (f->valid & (GST_HAPTIC_DOF_RX << i)) torque_nm[i] = f->torque[i];
-    }
-  } else if (!st->warned_no_force) {
-    st->warned_no_force = true;
-    GST_WARNING_OBJECT(self,
-                       "buffer without GstHapticForceMeta: zero force (is gaincontrol "
-                       "upstream?)");
-  }
-  for (int i = 0; i < 3; ++i) {
-    /* Nothing non-finite ever reaches the device or the file. */
-    if (!std::isfinite(force_n[i])) force_n[i] = 0.0;
-    if (!std::isfinite(torque_nm[i])) torque_nm[i] = 0.0;
-  }
-
-  if (run->servo) {
-    if (const auto failure = run->servo->failure()) {
-      GST_ELEMENT_ERROR(self, RESOURCE, FAILED, ("%s", failure->c_str()),
-                        ("%s", run->device_name.c_str()));
-      return GST_FLOW_ERROR;
-    }
-    const GstClockTime pts = GST_BUFFER_PTS(buf);
-    run->servo->set_target(cv::Vec3d(force_n), cv::Vec3d(torque_nm),
-                           GST_CLOCK_TIME_IS_VALID(pts) ? static_cast<int64_t>(pts) : -1);
-  }
-  remember_target(self, force_n, torque_nm);
-
-  GST_OBJECT_LOCK(self);
-  const bool pointer = st->settings.pointer;
-  const guint stats_interval_ms = st->settings.stats_interval_ms;
-  GST_OBJECT_UNLOCK(self);
-
-  /* The grip pose upstream, once per rendered frame (3DOF active mode). */
-  if (pointer && run->servo) {
-    const spidar::GripState grip = run->servo->grip();
-    if (grip.valid) {
-      const cv::Vec4d q = haptic::quaternion_from_matrix(grip.orientation);
-      GstHapticPointer p;
-      for (int i = 0; i < 3; ++i) {
-        p.position[i] = grip.position_m[i];
-        p.workspace[i] = run->workspace_m[i];
-      }
-      for (int i = 0; i < 4; ++i) p.orientation[i] = q[i];
-      p.timestamp = gst_element_get_current_running_time(GST_ELEMENT(self));
-      /* FALSE only means nobody upstream uses the pointer: not an error. */
-      gst_pad_push_event(GST_BASE_SINK_PAD(self), gst_haptic_pointer_event_new(&p));
-      std::lock_guard<std::mutex> g(st->last_lock);
-      ++st->pointer_events;
-    }
-  }
-
-  {
-    std::lock_guard<std::mutex> g(st->last_lock);
-    ++st->rendered;
-  }
-  if (run->csv) {
-    if (GST_BUFFER_PTS_IS_VALID(buf))
-      fprintf(run->csv, "%" G_GUINT64_FORMAT, static_cast<guint64>(GST_BUFFER_PTS(buf)));
-    fprintf(run->csv, ",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", force_n[0], force_n[1], force_n[2],
-            torque_nm[0], torque_nm[1], torque_nm[2]);
-    if (ferror(run->csv)) {
-      GST_ELEMENT_ERROR(self, RESOURCE, WRITE,
-                        ("Could not write the forces: %s.", g_strerror(errno)), (nullptr));
-      return GST_FLOW_ERROR;
-    }
-  }
-  if (stats_interval_ms > 0 && run->servo) {
-    const gint64 now = g_get_monotonic_time() * 1000;
-    if (now - run->last_stats_ns >= static_cast<gint64>(stats_interval_ms) * 1000000) {
-      run->last_stats_ns = now;
-      post_stats(self);
-    }
-  }
-  GST_LOG_OBJECT(self, "F = (%.3f, %.3f, %.3f) N at %" GST_TIME_FORMAT, force_n[0], force_n[1],
-                 force_n[2], GST_TIME_ARGS(GST_BUFFER_PTS(buf)));
+  dev.servo->set_target(cv::Vec3d(force_n), cv::Vec3d(torque_nm),
+                        GST_CLOCK_TIME_IS_VALID(pts) ? static_cast<int64_t>(pts) : -1);
   return GST_FLOW_OK;
 }
 
-static gboolean gst_spidar_sink_event(GstBaseSink *sink, GstEvent *event) {
-  GstSpidarSink *self = GST_SPIDAR_SINK(sink);
-  switch (GST_EVENT_TYPE(event)) {
-    case GST_EVENT_EOS:
-      set_zero(self, "end of stream");
-      if (self->state->run && self->state->run->csv) fflush(self->state->run->csv);
-      if (self->state->run && self->state->run->servo) post_stats(self);
-      break;
-    case GST_EVENT_FLUSH_START:
-      set_zero(self, "flush");
-      break;
-    default:
-      break;
+/* GstHapticSink.get_pointer: the grip pose of the servo's last tick. */
+static gboolean gst_spidar_sink_get_pointer(GstHapticSink *sink, GstHapticPointer *p) {
+  const SpidarDevice &dev = **GST_SPIDAR_SINK(sink)->device;
+  const spidar::GripState grip = dev.servo->grip();
+  if (!grip.valid) return FALSE;
+  const cv::Vec4d q = haptic::quaternion_from_matrix(grip.orientation);
+  for (int i = 0; i < 3; ++i) {
+    p->position[i] = grip.position_m[i];
+    p->workspace[i] = dev.workspace_m[i];
   }
-  return GST_BASE_SINK_CLASS(gst_spidar_sink_parent_class)->event(sink, event);
-}
-
-static gboolean gst_spidar_sink_propose_allocation(GstBaseSink *, GstQuery *query) {
-  /* We never touch pixels, so any layout will do: say so, and a tee in
-   * front keeps video meta for the branches that need it. */
-  gst_query_add_allocation_meta(query, GST_VIDEO_META_API_TYPE, nullptr);
+  for (int i = 0; i < 4; ++i) p->orientation[i] = q[i];
   return TRUE;
 }
 
-static GstStateChangeReturn gst_spidar_sink_change_state(GstElement *element,
-                                                         GstStateChange transition) {
-  GstSpidarSink *self = GST_SPIDAR_SINK(element);
-  if (transition == GST_STATE_CHANGE_PLAYING_TO_PAUSED) set_zero(self, "pause");
-  return GST_ELEMENT_CLASS(gst_spidar_sink_parent_class)->change_state(element, transition);
+/* The servo's fields (src/spidar/servo.h, ServoStats), and on the simulated
+ * device what the simulated hand feels. Targets are clamped by the base
+ * before the servo sees them, so the base's clamped-targets is the count. */
+static void add_device_stats(GstStructure *s, const SpidarDevice &dev) {
+  const spidar::ServoStats st = dev.servo->stats();
+  double tmax = 0, tmin = 1e9;
+  for (double t : st.tension_n) {
+    tmax = std::max(tmax, t);
+    tmin = std::min(tmin, t);
+  }
+  gst_structure_set(
+      s, "servo-running", G_TYPE_BOOLEAN, st.running, "realtime", G_TYPE_BOOLEAN, st.realtime,
+      "ticks", G_TYPE_UINT64, static_cast<guint64>(st.ticks), "rate-hz", G_TYPE_DOUBLE, st.rate_hz,
+      "period-error-p50-ns", G_TYPE_INT64, static_cast<gint64>(st.period_error_p50_ns),
+      "period-error-p99-ns", G_TYPE_INT64, static_cast<gint64>(st.period_error_p99_ns),
+      "period-error-max-ns", G_TYPE_INT64, static_cast<gint64>(st.period_error_max_ns), "overruns",
+      G_TYPE_UINT64, static_cast<guint64>(st.overruns), "rejected-targets", G_TYPE_UINT64,
+      static_cast<guint64>(st.rejected_targets), "transport-errors", G_TYPE_UINT64,
+      static_cast<guint64>(st.transport_errors), "qp-force-residual-n", G_TYPE_DOUBLE,
+      st.qp_force_residual_n, "qp-torque-residual-nm", G_TYPE_DOUBLE, st.qp_torque_residual_nm,
+      "saturated-strings", G_TYPE_INT, st.saturated_strings, "saturated-ticks", G_TYPE_UINT64,
+      static_cast<guint64>(st.saturated_ticks), "latency-p50-ns", G_TYPE_INT64,
+      static_cast<gint64>(st.latency_p50_ns), "latency-max-ns", G_TYPE_INT64,
+      static_cast<gint64>(st.latency_max_ns), "watchdog-trips", G_TYPE_UINT64,
+      static_cast<guint64>(st.watchdog_trips), "applied-fx", G_TYPE_DOUBLE, st.applied_force_n[0],
+      "applied-fy", G_TYPE_DOUBLE, st.applied_force_n[1], "applied-fz", G_TYPE_DOUBLE,
+      st.applied_force_n[2], "tension-max-n", G_TYPE_DOUBLE, tmax, "tension-min-n", G_TYPE_DOUBLE,
+      tmin, nullptr);
+  if (dev.sim) {
+    /* What the simulated hand feels: the strings' force on the grip. */
+    const spidar::SimSnapshot snap = dev.sim->snapshot();
+    gst_structure_set(s, "sim-fx", G_TYPE_DOUBLE, snap.string_force_n[0], "sim-fy", G_TYPE_DOUBLE,
+                      snap.string_force_n[1], "sim-fz", G_TYPE_DOUBLE, snap.string_force_n[2],
+                      "grip-x", G_TYPE_DOUBLE, snap.grip.position_m[0], "grip-y", G_TYPE_DOUBLE,
+                      snap.grip.position_m[1], "grip-z", G_TYPE_DOUBLE, snap.grip.position_m[2],
+                      nullptr);
+  }
+}
+
+static void gst_spidar_sink_add_stats(GstHapticSink *sink, GstStructure *stats) {
+  add_device_stats(stats, **GST_SPIDAR_SINK(sink)->device);
+}
+
+/* GstHapticSink.close: ramp to minimum tension, send it, join; the stats as
+ * the servo left them, then the USB handle goes. */
+static gboolean gst_spidar_sink_close(GstHapticSink *sink, GstStructure *final_stats) {
+  std::unique_ptr<SpidarDevice> dev = std::move(*GST_SPIDAR_SINK(sink)->device);
+  dev->servo->stop();
+  add_device_stats(final_stats, *dev);
+  return TRUE;
 }
 
 static void gst_spidar_sink_finalize(GObject *object) {
   GstSpidarSink *self = GST_SPIDAR_SINK(object);
-  if (self->state->run) {
-    if (self->state->run->servo) self->state->run->servo->stop();
-    if (self->state->run->csv) fclose(self->state->run->csv);
-  }
-  delete self->state;
+  delete self->device; /* a servo still running stops in its destructor */
+  delete self->settings;
   G_OBJECT_CLASS(gst_spidar_sink_parent_class)->finalize(object);
 }
 
 static void gst_spidar_sink_class_init(GstSpidarSinkClass *klass) {
   GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
   GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
-  GstBaseSinkClass *sink_class = GST_BASE_SINK_CLASS(klass);
+  GstHapticSinkClass *haptic_class = GST_HAPTIC_SINK_CLASS(klass);
 
   gobject_class->set_property = gst_spidar_sink_set_property;
   gobject_class->get_property = gst_spidar_sink_get_property;
   gobject_class->finalize = gst_spidar_sink_finalize;
 
+  const spidar::ServoConfig defaults{};
   const auto ready = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                               GST_PARAM_MUTABLE_READY);
-  const auto playing = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                GST_PARAM_MUTABLE_PLAYING);
   g_object_class_install_property(
       gobject_class, PROP_DEVICE,
       g_param_spec_enum("device", "Device", "Which device renders the force",
-                        gst_spidar_device_get_type(), DEFAULT_DEVICE, ready));
-  g_object_class_install_property(
-      gobject_class, PROP_LOCATION,
-      g_param_spec_string("location", "Location",
-                          "CSV file to record the rendered forces to (needed by device=record)",
-                          nullptr, ready));
+                        gst_spidar_device_get_type(), GST_SPIDAR_DEVICE_AUTO, ready));
   g_object_class_install_property(
       gobject_class, PROP_FRAME,
       g_param_spec_enum("frame", "Frame", "SPIDAR-G frame preset (geometry, constants, limits)",
-                        gst_spidar_frame_get_type(), DEFAULT_FRAME, ready));
+                        gst_spidar_frame_get_type(), GST_SPIDAR_FRAME_G6X3, ready));
   g_object_class_install_property(
       gobject_class, PROP_TENSION_MIN,
       g_param_spec_double("tension-min", "Tension min",
@@ -702,30 +457,15 @@ static void gst_spidar_sink_class_init(GstSpidarSinkClass *klass) {
       g_param_spec_double("tension-max", "Tension max",
                           "Largest string tension (N); 0: the frame's", 0.0, 50.0, 0.0, ready));
   g_object_class_install_property(
-      gobject_class, PROP_FMAX,
-      g_param_spec_double("fmax", "Fmax",
-                          "Largest force the device renders (N); larger targets "
-                          "are scaled down, direction kept",
-                          0.0, 100.0, DEFAULT_FMAX, ready));
-  g_object_class_install_property(
-      gobject_class, PROP_TAUMAX,
-      g_param_spec_double("taumax", "Tau max", "Largest torque the device renders (N·m)", 0.0, 10.0,
-                          DEFAULT_TAUMAX, ready));
-  g_object_class_install_property(
       gobject_class, PROP_SMOOTHING,
       g_param_spec_double("smoothing", "Smoothing",
                           "Time over which the servo ramps to each new target (ms)", 0.0, 1000.0,
-                          DEFAULT_SMOOTHING, ready));
+                          defaults.smoothing_ms, ready));
   g_object_class_install_property(
       gobject_class, PROP_WATCHDOG,
       g_param_spec_double("watchdog", "Watchdog",
                           "No new frame for this long: force ramps to zero (ms)", 1.0, 60000.0,
-                          DEFAULT_WATCHDOG, ready));
-  g_object_class_install_property(
-      gobject_class, PROP_STATS_INTERVAL,
-      g_param_spec_uint("stats-interval", "Stats interval",
-                        "Post a spidarsink-stats element message this often (ms, 0: never)", 0,
-                        600000, DEFAULT_STATS_INTERVAL, playing));
+                          defaults.watchdog_ms, ready));
   g_object_class_install_property(
       gobject_class, PROP_USB_BUS,
       g_param_spec_int("usb-bus", "USB bus", "USB bus of the SPIDAR-G to use (-1: any)", -1, 255,
@@ -745,35 +485,21 @@ static void gst_spidar_sink_class_init(GstSpidarSinkClass *klass) {
                           "(device=sim; empty: the hand rests at the centre)",
                           nullptr, ready));
   g_object_class_install_property(
-      gobject_class, PROP_POINTER,
-      g_param_spec_boolean("pointer", "Pointer",
-                           "Send the grip pose upstream as a haptic-pointer event each frame", TRUE,
-                           playing));
-  g_object_class_install_property(
       gobject_class, PROP_QP_WEIGHTS,
       g_param_spec_enum("qp-weights", "QP weights",
                         "Weights of the tension distribution (force and torque to string "
                         "tensions)",
-                        gst_spidar_qp_weights_get_type(), GST_SPIDAR_QP_ACCURATE, ready));
-  g_object_class_install_property(
-      gobject_class, PROP_STATS,
-      g_param_spec_boxed("stats", "Statistics",
-                         "Frames rendered, current target (fx..tz in N, N·m), servo rate, "
-                         "jitter, overruns, QP residual, saturated strings, tensions",
-                         GST_TYPE_STRUCTURE,
-                         static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+                        gst_spidar_qp_weights_get_type(), default_qp_weights(), ready));
 
   gst_element_class_set_static_metadata(element_class, "SPIDAR-G sink", "Sink/Video/Haptic",
                                         "Renders haptic force metadata on a SPIDAR-G",
                                         "gst-haptic developers");
-  gst_element_class_add_static_pad_template(element_class, &sink_template);
-  element_class->change_state = gst_spidar_sink_change_state;
 
-  sink_class->start = gst_spidar_sink_start;
-  sink_class->stop = gst_spidar_sink_stop;
-  sink_class->render = gst_spidar_sink_render;
-  sink_class->event = gst_spidar_sink_event;
-  sink_class->propose_allocation = gst_spidar_sink_propose_allocation;
+  haptic_class->open = gst_spidar_sink_open;
+  haptic_class->set_target = gst_spidar_sink_set_target;
+  haptic_class->get_pointer = gst_spidar_sink_get_pointer;
+  haptic_class->add_stats = gst_spidar_sink_add_stats;
+  haptic_class->close = gst_spidar_sink_close;
 
   GST_DEBUG_CATEGORY_INIT(gst_spidar_sink_debug, "spidarsink", 0, "SPIDAR-G sink");
   gst_type_mark_as_plugin_api(gst_spidar_device_get_type(), static_cast<GstPluginAPIFlags>(0));
@@ -782,6 +508,9 @@ static void gst_spidar_sink_class_init(GstSpidarSinkClass *klass) {
 }
 
 static void gst_spidar_sink_init(GstSpidarSink *self) {
-  self->state = new SpidarSinkState();
-  gst_base_sink_set_sync(GST_BASE_SINK(self), TRUE);
+  self->settings = new SpidarSettings();
+  self->device = new std::unique_ptr<SpidarDevice>();
+  /* The device's limits are the servo's defaults (the base's are generic). */
+  const spidar::ServoConfig defaults{};
+  g_object_set(self, "fmax", defaults.fmax_n, "tau-max", defaults.taumax_nm, nullptr);
 }

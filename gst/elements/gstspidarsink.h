@@ -1,11 +1,11 @@
 #pragma once
 
-#include <gst/base/gstbasesink.h>
+#include <gst/haptic/gsthapticsink.h>
 
 G_BEGIN_DECLS
 
 #define GST_TYPE_SPIDAR_SINK (gst_spidar_sink_get_type())
-G_DECLARE_FINAL_TYPE(GstSpidarSink, gst_spidar_sink, GST, SPIDAR_SINK, GstBaseSink)
+G_DECLARE_FINAL_TYPE(GstSpidarSink, gst_spidar_sink, GST, SPIDAR_SINK, GstHapticSink)
 
 typedef enum {
   GST_SPIDAR_DEVICE_AUTO = 0,   /* USB when a SPIDAR-G is attached, else the simulated one */

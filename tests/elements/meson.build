@@ -1,7 +1,7 @@
 # tests/elements: each element (and the metadata library) under GstHarness
 # and in small pipelines, against the plugin in the build tree.
 foreach t : ['featuretrack', 'featuretrack_region', 'flowvelocity', 'gaincontrol', 'spidarsink',
-           'hapticoverlay', 'hapticmeta']
+           'hapticoverlay', 'hapticmeta', 'hapticsink']
   exe = executable('elements-' + t, t + '_test.cpp',
     include_directories : tests_common_inc,
     dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, hapticmeta_dep,
@@ -9,6 +9,12 @@ foreach t : ['featuretrack', 'featuretrack_region', 'flowvelocity', 'gaincontrol
   test('elements-' + t, exe, env : test_env, suite : 'elements', timeout : 180,
     depends : gsthaptic)
 endforeach
+
+# The uninstalled .pc: a C program that reads a meta, and one that includes
+# gsthapticsink.h, built against it alone (gst/libs/gst/haptic/README.md).
+test('elements-pkgconfig', find_program('bash'),
+  args : [files('pkgconfig_test.sh'), meson.project_build_root()],
+  suite : 'elements', timeout : 120, depends : hapticmeta_lib)
 
 # The posit-pose element, compiled into its test and registered statically,
 # with a registry and plugin path of its own.

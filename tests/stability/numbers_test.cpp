@@ -150,7 +150,7 @@ TEST(Numbers, Dt1ns) {
 }
 
 // fmax = 0: no force at all, from every law and any motion, never NaN
-// (0 · ∞ or 0 / 0 would be); the device refuses fmax = 0 with a sentence.
+// (0 · ∞ or 0 / 0 would be); the device's fmax property refuses 0.
 TEST(Numbers, FmaxZero) {
   for (const char *law : kLaws) {
     SCOPED_TRACE(law);
@@ -161,14 +161,17 @@ TEST(Numbers, FmaxZero) {
       EXPECT_EQ(f.y, 0.0) << d;
     }
   }
-  GstElement *pipe = gst_parse_launch(
-      "videotestsrc num-buffers=5 ! spidarsink device=sim fmax=0 sync=false", nullptr);
-  ASSERT_NE(pipe, nullptr);
-  const stability::RunEnd end = stability::run_to_end(pipe, 10 * GST_SECOND);
-  gst_object_unref(pipe);
-  EXPECT_TRUE(end.ended);
-  EXPECT_FALSE(end.eos);
-  EXPECT_NE(end.error.find("fmax"), std::string::npos) << end.error;
+  // The device's fmax (GstHapticSink) has a range that starts above 0, so
+  // gst-inspect-1.0 says it and no pipeline can set it.
+  GstElement *sink = gst_element_factory_make("spidarsink", nullptr);
+  ASSERT_NE(sink, nullptr);
+  GParamSpec *fmax = g_object_class_find_property(G_OBJECT_GET_CLASS(sink), "fmax");
+  ASSERT_NE(fmax, nullptr);
+  EXPECT_GT(G_PARAM_SPEC_DOUBLE(fmax)->minimum, 0.0);
+  GValue zero = G_VALUE_INIT;
+  g_value_init(&zero, G_TYPE_DOUBLE);
+  EXPECT_TRUE(g_param_value_validate(fmax, &zero)) << "fmax = 0 accepted";
+  gst_object_unref(sink);
 }
 
 // α = 0: the arctan law renders nothing, whatever the speed.
