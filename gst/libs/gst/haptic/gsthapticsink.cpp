@@ -55,7 +55,9 @@ struct HapticSinkStats {
 
 struct HapticSinkPrivateState {
   HapticSinkSettings settings;
-  std::mutex stats_lock;
+  /* Recursive: set_target() runs under it for a zero target and may post an
+   * error, whose synchronous bus handler may read the `stats` property. */
+  std::recursive_mutex stats_lock;
   HapticSinkStats stats;
   /* Between start and stop, touched only by start/stop and the streaming
    * thread, which GstBaseSink never runs at once. */
@@ -117,7 +119,7 @@ static GstStructure *common_stats(GstHapticSink *self, const HapticSinkStats &s)
 static GstStructure *make_stats(GstHapticSink *self) {
   HapticSinkPrivateState *st = state_of(self);
   GstHapticSinkClass *klass = GST_HAPTIC_SINK_GET_CLASS(self);
-  std::lock_guard<std::mutex> g(st->stats_lock);
+  std::lock_guard<std::recursive_mutex> g(st->stats_lock);
   GstStructure *s = common_stats(self, st->stats);
   if (st->stats.device_open) {
     if (klass->add_stats) klass->add_stats(self, s);
@@ -143,7 +145,7 @@ static void zero(GstHapticSink *self, const char *why) {
   static const double none[3] = {0, 0, 0};
   HapticSinkPrivateState *st = state_of(self);
   GST_DEBUG_OBJECT(self, "force to zero: %s", why);
-  std::lock_guard<std::mutex> g(st->stats_lock);
+  std::lock_guard<std::recursive_mutex> g(st->stats_lock);
   /* set_target() does not block (its contract), so holding the lock is
    * short; the lock keeps close() from running under it. */
   if (st->stats.device_open)
@@ -218,13 +220,13 @@ static gboolean close_device(GstHapticSink *self) {
   HapticSinkPrivateState *st = state_of(self);
   GstStructure *final_stats;
   {
-    std::lock_guard<std::mutex> g(st->stats_lock);
+    std::lock_guard<std::recursive_mutex> g(st->stats_lock);
     if (!st->stats.device_open) return TRUE;
     st->stats.device_open = false; /* no add_stats() or zero() from here on */
     final_stats = common_stats(self, st->stats);
   }
   const gboolean ok = GST_HAPTIC_SINK_GET_CLASS(self)->close(self, final_stats);
-  std::lock_guard<std::mutex> g(st->stats_lock);
+  std::lock_guard<std::recursive_mutex> g(st->stats_lock);
   if (st->stats.final_stats) gst_structure_free(st->stats.final_stats);
   st->stats.final_stats = final_stats;
   return ok;
@@ -238,7 +240,7 @@ static gboolean gst_haptic_sink_start(GstBaseSink *sink) {
   const std::string location = st->settings.location;
   GST_OBJECT_UNLOCK(self);
   {
-    std::lock_guard<std::mutex> g(st->stats_lock);
+    std::lock_guard<std::recursive_mutex> g(st->stats_lock);
     HapticSinkStats &s = st->stats;
     s.rendered = s.zeroed = s.pointer_events = s.clamped = 0;
     for (int i = 0; i < 3; ++i) s.force_n[i] = s.torque_nm[i] = 0.0;
@@ -254,7 +256,7 @@ static gboolean gst_haptic_sink_start(GstBaseSink *sink) {
   if (!klass->open(self)) return FALSE; /* the subclass said why */
   if (!st->device_named) st->opened_device = G_OBJECT_TYPE_NAME(self);
   {
-    std::lock_guard<std::mutex> g(st->stats_lock);
+    std::lock_guard<std::recursive_mutex> g(st->stats_lock);
     st->stats.device = st->opened_device;
     st->stats.device_open = !st->no_device;
   }
@@ -355,7 +357,7 @@ static GstFlowReturn gst_haptic_sink_render(GstBaseSink *sink, GstBuffer *buf) {
   }
 
   {
-    std::lock_guard<std::mutex> g(st->stats_lock);
+    std::lock_guard<std::recursive_mutex> g(st->stats_lock);
     HapticSinkStats &s = st->stats;
     for (int i = 0; i < 3; ++i) {
       s.force_n[i] = force_n[i];

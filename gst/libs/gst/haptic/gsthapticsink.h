@@ -48,8 +48,10 @@ G_DECLARE_DERIVABLE_TYPE(GstHapticSink, gst_haptic_sink, GST, HAPTIC_SINK, GstBa
  *   both within the limits and finite; pts the buffer's PTS or
  *   GST_CLOCK_TIME_NONE. Called from the streaming thread once per rendered
  *   buffer, and with zero force (pause, flush, EOS) from whichever thread
- *   brings that about, so it must be thread-safe and must never block on the
- *   device: hand the target to the device's own thread or queue and return.
+ *   brings that about (then with the base's statistics lock held, so that
+ *   close() never runs beside it), so it must be thread-safe and must never
+ *   block on the device: hand the target to the device's own thread or queue
+ *   and return.
  *   Return GST_FLOW_OK, or post GST_ELEMENT_ERROR and return GST_FLOW_ERROR
  *   when the device has failed (unplugged): the stream then ends with that
  *   error.
