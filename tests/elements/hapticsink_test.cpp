@@ -34,6 +34,7 @@ G_DECLARE_FINAL_TYPE(GstExampleSink, gst_example_sink, GST, EXAMPLE_SINK, GstHap
 struct _GstExampleSink {
   GstHapticSink parent;
   gboolean refuse_open;   // stands for "no such device"
+  gboolean unplugged;     // stands for a device that stopped answering
   ExampleDevice *device;  // from open() to close()
 };
 
@@ -52,6 +53,10 @@ static gboolean example_open(GstHapticSink *sink) {
 
 static GstFlowReturn example_set_target(GstHapticSink *sink, const gdouble force_n[3],
                                         const gdouble torque_nm[3], GstClockTime pts) {
+  if (GST_EXAMPLE_SINK(sink)->unplugged) {
+    GST_ELEMENT_ERROR(sink, RESOURCE, FAILED, ("The example device was unplugged."), (nullptr));
+    return GST_FLOW_ERROR;
+  }
   ExampleDevice *dev = GST_EXAMPLE_SINK(sink)->device;
   std::lock_guard<std::mutex> g(dev->lock);  // never held across device I/O
   dev->targets.push_back(
@@ -385,6 +390,28 @@ TEST(HapticSink, AnOpenFailureIsAnErrorMessage) {
   gst_element_set_state(pipe, GST_STATE_NULL);
   gst_object_unref(sink);
   gst_object_unref(pipe);
+}
+
+TEST(HapticSink, ADeviceThatFailsEndsTheStreamWithItsError) {
+  Sink s;
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(s.sink, bus);
+  ASSERT_EQ(gst_harness_push(s.h, force_buffer(0, 0.5, 0, 0)), GST_FLOW_OK);
+  GST_EXAMPLE_SINK(s.sink)->unplugged = TRUE;
+  EXPECT_EQ(gst_harness_push(s.h, force_buffer(kFrame, 0.5, 0, 0)), GST_FLOW_ERROR);
+  GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  ASSERT_NE(m, nullptr);
+  GError *e = nullptr;
+  gst_message_parse_error(m, &e, nullptr);
+  EXPECT_STREQ(e->message, "The example device was unplugged.");
+  g_error_free(e);
+  gst_message_unref(m);
+  GstStructure *st = s.stats();
+  EXPECT_EQ(stat_u64(st, "rendered"), 1u);  // the failed buffer was not rendered
+  gst_structure_free(st);
+  GST_EXAMPLE_SINK(s.sink)->unplugged = FALSE;  // so the teardown's zero reaches the list
+  gst_element_set_bus(s.sink, nullptr);
+  gst_object_unref(bus);
 }
 
 TEST(HapticSink, LimitsRefuseAZeroFmaxAndAcceptNoTorque) {
