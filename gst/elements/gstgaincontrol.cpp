@@ -44,12 +44,11 @@ GST_DEBUG_CATEGORY_STATIC(gst_gain_control_debug);
 
 enum { PROP_0, PROP_METHOD, PROP_PER_AXIS, PROP_FMAX, PROP_ALPHA, PROP_TAU_MAX, PROP_BETA };
 
-#define DEFAULT_METHOD GST_HAPTIC_LAW_ARCTAN
-#define DEFAULT_PER_AXIS FALSE
-#define DEFAULT_FMAX 2.0     /* N */
-#define DEFAULT_ALPHA 0.01   /* s/px, thesis 3.1.4 */
-#define DEFAULT_TAU_MAX 0.05 /* N·m */
-#define DEFAULT_BETA 0.01    /* s/rad, thesis 3.3.3 */
+// The property defaults are haptic::GainSettings{}'s (src/gain/gain_law.h),
+// the one place they live.
+static GstHapticLaw law_enum(haptic::GainLaw law) {
+  return law == haptic::GainLaw::Linear ? GST_HAPTIC_LAW_LINEAR : GST_HAPTIC_LAW_ARCTAN;
+}
 
 struct _GstGainControl {
   GstBaseTransform parent;
@@ -105,8 +104,7 @@ static void gst_gain_control_get_property(GObject *object, guint prop_id, GValue
   const haptic::GainSettings &s = self->settings;
   switch (prop_id) {
     case PROP_METHOD:
-      g_value_set_enum(
-          value, s.law == haptic::GainLaw::Linear ? GST_HAPTIC_LAW_LINEAR : GST_HAPTIC_LAW_ARCTAN);
+      g_value_set_enum(value, law_enum(s.law));
       break;
     case PROP_PER_AXIS:
       g_value_set_boolean(value, s.per_axis);
@@ -159,7 +157,7 @@ static GstFlowReturn gst_gain_control_transform_ip(GstBaseTransform *trans, GstB
       w[i] = motion->angular[i] * haptic::kPoseAngularToLaw;
   }
   GstHapticForceMeta *f = gst_buffer_add_haptic_force_meta(buf);
-  f->law = settings.law == haptic::GainLaw::Linear ? GST_HAPTIC_LAW_LINEAR : GST_HAPTIC_LAW_ARCTAN;
+  f->law = law_enum(settings.law);
   const cv::Vec3d force = self->controller->force(haptic::camera_to_device(v), settings);
   f->valid = motion->valid & GST_HAPTIC_DOF_LINEAR;
   for (int i = 0; i < 3; ++i) f->force[i] = force[i];
@@ -207,32 +205,34 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
 
   const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                               GST_PARAM_MUTABLE_PLAYING);
+  const haptic::GainSettings defaults{};
   g_object_class_install_property(
       gobject_class, PROP_METHOD,
       g_param_spec_enum("method", "Method", "Gain law from motion to force", GST_TYPE_HAPTIC_LAW,
-                        DEFAULT_METHOD, flags));
+                        law_enum(defaults.law), flags));
   g_object_class_install_property(
       gobject_class, PROP_PER_AXIS,
       g_param_spec_boolean("per-axis", "Per axis",
                            "Arctan law on each component instead of on the magnitude "
                            "(direction then not kept exactly)",
-                           DEFAULT_PER_AXIS, flags));
+                           defaults.per_axis, flags));
   g_object_class_install_property(gobject_class, PROP_FMAX,
                                   g_param_spec_double("fmax", "Fmax", "Largest force rendered (N)",
-                                                      0.0, 100.0, DEFAULT_FMAX, flags));
+                                                      0.0, 100.0, defaults.fmax_n, flags));
   g_object_class_install_property(
       gobject_class, PROP_ALPHA,
       g_param_spec_double("alpha", "Alpha",
-                          "Arctan law slope α (s/px for image motion, s/mm for pose)", 0.0, 1e6,
-                          DEFAULT_ALPHA, flags));
+                          "Arctan law slope α for force (s/px for image motion, s/mm for pose "
+                          "motion)",
+                          0.0, 1e6, defaults.alpha, flags));
   g_object_class_install_property(
       gobject_class, PROP_TAU_MAX,
       g_param_spec_double("tau-max", "Tau max", "Largest torque rendered (N·m)", 0.0, 10.0,
-                          DEFAULT_TAU_MAX, flags));
+                          defaults.tau_max_nm, flags));
   g_object_class_install_property(
       gobject_class, PROP_BETA,
-      g_param_spec_double("beta", "Beta", "Arctan law slope β for torque (s/deg)", 0.0, 1e6,
-                          DEFAULT_BETA, flags));
+      g_param_spec_double("beta", "Beta", "Arctan law slope β for torque (s/deg, pose motion)", 0.0,
+                          1e6, defaults.beta, flags));
 
   gst_element_class_set_static_metadata(
       element_class, "Haptic gain control", "Filter/Analyzer/Video",
@@ -250,12 +250,7 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
 }
 
 static void gst_gain_control_init(GstGainControl *self) {
-  self->settings.law = haptic::GainLaw::Arctan;
-  self->settings.per_axis = DEFAULT_PER_AXIS;
-  self->settings.fmax_n = DEFAULT_FMAX;
-  self->settings.alpha = DEFAULT_ALPHA;
-  self->settings.tau_max_nm = DEFAULT_TAU_MAX;
-  self->settings.beta = DEFAULT_BETA;
+  self->settings = haptic::GainSettings{};
   self->controller = new haptic::GainController();
   self->warned_no_motion = FALSE;
   gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);

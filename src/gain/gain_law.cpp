@@ -6,15 +6,11 @@ namespace haptic {
 
 namespace {
 
-bool finite3(const cv::Vec3d &v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-}
-
 // One law on a vector: magnitude mode keeps the direction; per-axis mode
 // applies the scalar law to each component.
 cv::Vec3d apply_law(const cv::Vec3d &v, GainLaw law, bool per_axis, double max_out, double gain,
                     RunningVmax &running) {
-  if (!finite3(v) || !(max_out > 0.0)) return {0.0, 0.0, 0.0};
+  if (!finite(v) || !(max_out > 0.0)) return {0.0, 0.0, 0.0};
   const double speed = cv::norm(v);
   const double vmax = running.update(speed);
   cv::Vec3d out;
@@ -46,13 +42,6 @@ double linear_gain(double v, double fmax, double vmax) {
 double RunningVmax::update(double speed) {
   if (std::isfinite(speed) && speed > vmax_) vmax_ = speed;  // eq. (5)
   return vmax_;
-}
-
-cv::Vec3d clamp_magnitude(const cv::Vec3d &v, double limit) {
-  if (!finite3(v) || !(limit > 0.0)) return {0.0, 0.0, 0.0};
-  const double n = cv::norm(v);
-  if (n <= limit) return v;
-  return v * (limit / n);
 }
 
 cv::Vec3d GainController::force(const cv::Vec3d &v, const GainSettings &s) {

@@ -14,6 +14,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "geometry/vec.h"
+
 #include <cmath>
 
 namespace haptic {
@@ -40,13 +42,17 @@ class RunningVmax {
   double vmax_ = 0.0;
 };
 
+// The gain settings and the one place their defaults live (gaincontrol's
+// properties start from GainSettings{}). Pose motion reaches the laws in
+// mm/s and deg/s (kPoseLinearToLaw, kPoseAngularToLaw below), so α is s/px
+// for image motion and s/mm for pose motion, and β is s/deg.
 struct GainSettings {
   GainLaw law = GainLaw::Arctan;
   bool per_axis = false;     // arctan per component instead of on the magnitude
   double fmax_n = 2.0;       // N, Fmax
-  double alpha = 0.01;       // s/px (image motion) or s/m (pose), α of eq. (7)
+  double alpha = 0.01;       // s/px (image motion) or s/mm (pose motion), α of eq. (7)/(44)
   double tau_max_nm = 0.05;  // N·m, τmax of eq. (39)/(45)
-  double beta = 0.01;        // s/rad, β of eq. (45)
+  double beta = 0.01;        // s/deg, β of eq. (45)
 };
 
 // Vector gain controller with the state the linear law needs: separate
@@ -69,7 +75,7 @@ class GainController {
 // Image or camera frame (x right, y down, z away from the viewer) to the
 // device frame (x right, y up, z toward the user): a half turn about x,
 // (x, y, z) → (x, −y, −z). A proper rotation, so it maps angular velocity
-// the same way. Image y maps to device −y (SPEC, conventions).
+// the same way. Image y maps to device −y (src/gain/README.md, "Frames").
 inline cv::Vec3d camera_to_device(const cv::Vec3d &v) {
   return {v[0], -v[1], -v[2]};
 }
@@ -83,7 +89,7 @@ inline cv::Vec3d camera_to_device(const cv::Vec3d &v) {
 constexpr double kPoseLinearToLaw = 1000.0;         // m/s → mm/s
 constexpr double kPoseAngularToLaw = 180.0 / M_PI;  // rad/s → deg/s
 
-// Scales v so that |v| ≤ limit, direction kept; non-finite input gives zero.
-cv::Vec3d clamp_magnitude(const cv::Vec3d &v, double limit);
+// clamp_magnitude (|F| ≤ Fmax by scaling, direction kept) is in
+// src/geometry/vec.h.
 
 }  // namespace haptic

@@ -1,5 +1,11 @@
-# hapticgeometry: rotations (log/exp, nearest rotation, quaternion) and the
-# small vector helpers pose and spidar share; small SPD solves.
+# hapticgeometry: rotations (exp/log, nearest rotation, quaternion), the small
+# vector facts (finite, clamp by norm) every stage shares, small SPD solves.
+haptic_geometry = static_library('hapticgeometry',
+  files('rotation.cpp', 'vec.cpp'),
+  include_directories : core_inc,
+  dependencies : [opencv_dep],
+  pic : true)
 haptic_geometry_dep = declare_dependency(
+  link_with : haptic_geometry,
   include_directories : core_inc,
   dependencies : [opencv_dep])

@@ -1,5 +1,5 @@
-// Euler angles of the thesis (3.3.1, eq. (16)-(31)) and the rotation helpers
-// the pose stage shares.
+// Euler angles of the thesis (3.3.1, eq. (16)-(31)). The rotation vector and
+// nearest rotation come from src/geometry/rotation.h.
 //
 // The thesis writes its elementary rotations as frame (passive) rotations,
 // eq. (16)-(18):
@@ -14,6 +14,8 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+
+#include "geometry/rotation.h"
 
 namespace haptic::pose {
 
@@ -48,14 +50,9 @@ constexpr double kGimbalLockCos = 1e-9;
 // a − b wrapped into (−π, π].
 double wrap_angle_difference_rad(double a, double b);
 
-// Rotation vector (axis · angle, angle in [0, π]) of a rotation matrix: the
-// log map of SO(3). Stable near 0 and near π. Precondition: r is a rotation;
-// the result is always finite.
-cv::Vec3d rotation_log(const cv::Matx33d &r);
-
-// Nearest rotation (Frobenius norm) to m, through its SVD, det +1. Returns
-// false (and leaves *out alone) when m is not finite or is rank-deficient
-// (rank < 2).
-bool nearest_rotation(const cv::Matx33d &m, cv::Matx33d *out);
+// The log map of SO(3) and the nearest rotation, written once in
+// src/geometry/rotation.h for the pose stage and the SPIDAR-G alike.
+using haptic::nearest_rotation;
+using haptic::rotation_log;
 
 }  // namespace haptic::pose

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "geometry/rotation.h"
+#include "geometry/vec.h"
 #include "pose/euler.h"
 
 namespace haptic::pose {
@@ -77,10 +79,8 @@ const PoseVelocity &PoseVelocityEstimator::update(const cv::Matx33d &r, const cv
     v.angular_rad_s = -(euler - euler_rad_) * (1.0 / dt_s);
   }
   store(r, t, time_ns, euler);
-  bool finite = true;
-  for (int i = 0; i < 3; ++i)
-    finite = finite && std::isfinite(v.linear_m_s[i]) && std::isfinite(v.angular_rad_s[i]);
-  if (!finite) {  // only with non-finite input, against the precondition
+  if (!finite(v.linear_m_s) ||
+      !finite(v.angular_rad_s)) {  // only with non-finite input, against the precondition
     reset();
     v = PoseVelocity();
     v.status = VelocityStatus::NoPrevious;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/rotation.h"
+#include "geometry/vec.h"
 #include "pose/euler.h"
 
 namespace haptic::pose {
@@ -58,10 +60,6 @@ PointGeometry classify_scatter(const cv::Matx33d &s, size_t n, double planarity_
   if (spread[1] < planarity_ratio * spread[0]) return PointGeometry::Collinear;
   if (spread[2] < planarity_ratio * spread[0]) return PointGeometry::Coplanar;
   return PointGeometry::General;
-}
-
-bool finite(const cv::Vec3d &v) {
-  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
 }  // namespace

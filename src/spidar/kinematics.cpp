@@ -8,50 +8,6 @@
 
 namespace haptic::spidar {
 
-cv::Matx33d rotation_from_vector(const cv::Vec3d &w) noexcept {
-  const double angle = cv::norm(w);
-  if (angle < 1e-12) {
-    // First order: I + [w]x, then re-orthonormalised by the callers that care.
-    return cv::Matx33d(1, -w[2], w[1], w[2], 1, -w[0], -w[1], w[0], 1);
-  }
-  const cv::Vec3d k = w / angle;
-  const cv::Matx33d kx(0, -k[2], k[1], k[2], 0, -k[0], -k[1], k[0], 0);
-  // Rodrigues: R = I + sin θ [k]x + (1 − cos θ) [k]x².
-  return cv::Matx33d::eye() + std::sin(angle) * kx + (1 - std::cos(angle)) * (kx * kx);
-}
-
-cv::Vec3d vector_from_rotation(const cv::Matx33d &r) noexcept {
-  const double c = std::clamp((r(0, 0) + r(1, 1) + r(2, 2) - 1) / 2, -1.0, 1.0);
-  const double angle = std::acos(c);
-  const cv::Vec3d v(r(2, 1) - r(1, 2), r(0, 2) - r(2, 0), r(1, 0) - r(0, 1));  // 2 sin θ · k
-  if (angle < 1e-6) return 0.5 * v;
-  if (M_PI - angle > 1e-6) return v * (angle / (2 * std::sin(angle)));
-  // Near π the skew part vanishes: take the axis from the symmetric part.
-  cv::Vec3d k(std::sqrt(std::max(0.0, (r(0, 0) + 1) / 2)),
-              std::sqrt(std::max(0.0, (r(1, 1) + 1) / 2)),
-              std::sqrt(std::max(0.0, (r(2, 2) + 1) / 2)));
-  if (k[0] >= k[1] && k[0] >= k[2]) {
-    k[1] = std::copysign(k[1], r(0, 1));
-    k[2] = std::copysign(k[2], r(0, 2));
-  } else if (k[1] >= k[2]) {
-    k[0] = std::copysign(k[0], r(0, 1));
-    k[2] = std::copysign(k[2], r(1, 2));
-  } else {
-    k[0] = std::copysign(k[0], r(0, 2));
-    k[1] = std::copysign(k[1], r(1, 2));
-  }
-  return k * (angle / cv::norm(k));
-}
-
-cv::Matx33d orthonormalized(const cv::Matx33d &r) noexcept {
-  cv::Vec3d c0(r(0, 0), r(1, 0), r(2, 0));
-  cv::Vec3d c1(r(0, 1), r(1, 1), r(2, 1));
-  c0 = cv::normalize(c0);
-  c1 = cv::normalize(c1 - c0.dot(c1) * c0);
-  const cv::Vec3d c2 = c0.cross(c1);
-  return cv::Matx33d(c0[0], c1[0], c2[0], c0[1], c1[1], c2[1], c0[2], c1[2], c2[2]);
-}
-
 Kinematics::Kinematics(FramePreset frame) : frame_(std::move(frame)) {
   length_at_centre_m_ = string_lengths(Pose{});
 }
@@ -123,7 +79,11 @@ PoseSolveResult Kinematics::solve_pose(const StringLengths &measured, Pose *pose
     const double angle = cv::norm(dtheta);
     // SPEC: rotation step clamped to π/2.
     if (angle > kMaxRotationStepRad) dtheta *= kMaxRotationStepRad / angle;
-    pose->orientation = orthonormalized(rotation_from_vector(dtheta) * pose->orientation);
+    // Kept a rotation against rounding; a non-finite step fails the solve.
+    if (!nearest_rotation(rotation_exp(dtheta) * pose->orientation, &pose->orientation)) {
+      result.ok = false;
+      break;
+    }
   }
   geometry(*pose, &g);
   double sum = 0;
@@ -151,7 +111,7 @@ void GripVelocity::update(const Pose &pose, int64_t stamp_ns) noexcept {
   const double dt = static_cast<double>(stamp_ns - last_ns_) * 1e-9;
   const cv::Vec3d v = (pose.position_m - last_.position_m) / dt;
   // World-frame angular velocity: R_now·R_lastᵀ = Rot(ω·dt).
-  const cv::Vec3d w = vector_from_rotation(pose.orientation * last_.orientation.t()) / dt;
+  const cv::Vec3d w = rotation_log(pose.orientation * last_.orientation.t()) / dt;
   // First-order low-pass, exact discretisation of the RC filter.
   const double alpha = 1 - std::exp(-2 * M_PI * cutoff_hz_ * dt);
   linear_ += alpha * (v - linear_);

@@ -3,6 +3,7 @@
 // and grip velocity. SPEC: "SPIDAR-G facts".
 #pragma once
 
+#include "geometry/rotation.h"
 #include "spidar/frame_preset.h"
 #include "spidar/protocol.h"
 
@@ -38,13 +39,6 @@ struct PoseSolveResult {
   double rms_residual_m = 0;  // RMS of (model − measured) string length after the solve
   bool ok = false;            // false when the normal equations failed (pose left as it was)
 };
-
-// Rotation matrix of the rotation vector `w` (axis · angle in rad), Rodrigues.
-cv::Matx33d rotation_from_vector(const cv::Vec3d &w) noexcept;
-// Rotation vector (axis · angle, |angle| <= π) of a rotation matrix.
-cv::Vec3d vector_from_rotation(const cv::Matx33d &r) noexcept;
-// Nearest rotation to an almost-orthonormal matrix (Gram-Schmidt on columns).
-cv::Matx33d orthonormalized(const cv::Matx33d &r) noexcept;
 
 class Kinematics {
  public:

@@ -78,4 +78,31 @@ class EncoderExtender {
   bool primed_ = false;
 };
 
+// The DA echo check (src/spidar/README.md, "Protocol"). The SH4 amp echoes
+// DA values in bytes 0-15 of its answer. An answer that echoes neither the
+// packet just sent nor the one before it is garbage (line noise, another
+// device, a confused controller): its encoder counts are not to be trusted,
+// and one such packet let into the 16-bit extension would move the pose by up
+// to half a metre. Which of the two packets the amp echoes (this one, or the
+// one it last applied) is not known, so either is accepted: real hardware must
+// not be taken for garbage whenever the tensions change.
+class DaEchoCheck {
+ public:
+  // Forgets the packet before (after a restart nothing was sent before).
+  void reset() noexcept { have_previous_ = false; }
+  // Whether `echo` answers `sent`, the DA values of the packet just sent.
+  bool answers(const DaValues &sent, const DaValues &echo) const noexcept {
+    return echo == sent || (have_previous_ && echo == previous_);
+  }
+  // `sent` went out: it is the packet before for the next exchange.
+  void sent(const DaValues &sent) noexcept {
+    previous_ = sent;
+    have_previous_ = true;
+  }
+
+ private:
+  DaValues previous_{};
+  bool have_previous_ = false;
+};
+
 }  // namespace haptic::spidar

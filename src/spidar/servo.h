@@ -1,20 +1,27 @@
-// The SPIDAR-G servo: a 1 kHz thread on absolute deadlines
-// (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME)), SCHED_FIFO when allowed.
-// Each tick: read the latest target (bounded seqlock read) -> shape it (linear
-// ramp over smoothing_ms; watchdog ramps to zero) -> tension QP at the latest
-// grip pose -> DA into the OUT packet -> exchange() -> extend encoders -> pose
-// by 2 Gauss-Newton iterations -> velocity -> publish the grip. This is the
-// cycle "exchange -> pose -> QP -> next OUT" rotated, so the pose used is as
-// fresh as in that order but a new target reaches the wire in the tick that
-// first sees it. The streaming thread hands targets in and reads the grip out
+// The SPIDAR-G servo (src/spidar/README.md, "Servo loop"): a 1 kHz thread,
+// SCHED_FIFO when allowed, made of named parts:
+//   TickSchedule  absolute deadlines, period error, overruns (tick_schedule.h)
+//   TargetShaper  ramp to each new target over smoothing_ms; the watchdog
+//                 ramps to zero when targets stop (shaping.h)
+//   StopRamp      tensions to minimum over stop_ramp_ms on stop() (shaping.h)
+//   ServoTick     QP -> OUT -> exchange -> DA echo check -> encoders -> pose ->
+//                 velocity (servo_tick.h)
+// Each tick: read the latest target (bounded seqlock read) -> shape it ->
+// ServoTick -> publish the grip and the stats. This is the cycle
+// "exchange -> pose -> QP -> next OUT" rotated, so the pose used is as fresh
+// as in that order but a new target reaches the wire in the tick that first
+// sees it. The streaming thread hands targets in and reads the grip out
 // without ever blocking the loop; no lock is held across exchange() and the
 // loop makes no heap allocation (tested).
 #pragma once
 
-#include "spidar/frame_preset.h"
 #include "spidar/kinematics.h"
 #include "spidar/seqlock.h"
+#include "spidar/servo_config.h"
+#include "spidar/servo_tick.h"
+#include "spidar/shaping.h"
 #include "spidar/tension_distribution.h"
+#include "spidar/tick_schedule.h"
 #include "spidar/transport.h"
 
 #include <opencv2/core.hpp>
@@ -28,27 +35,6 @@
 #include <thread>
 
 namespace haptic::spidar {
-
-struct ServoConfig {
-  FramePreset frame = g6x3_frame();
-  double tension_min_n = 0.3;  // within the frame's limits (G6X3: 0.3-20 N)
-  double tension_max_n = 20.0;
-  double fmax_n = 10.0;        // force targets are scaled down to this norm
-  double taumax_nm = 0.3;      // torque targets are scaled down to this norm
-  double smoothing_ms = 33.0;  // target shaping: linear ramp to each new target over this time
-  double watchdog_ms = 250.0;  // no fresh target for this long: ramp to zero force
-  double rate_hz = 1000;
-  TensionWeights weights{};         // SPEC QP weights
-  int pose_iterations = 2;          // SPEC: 2 Gauss-Newton iterations a tick
-  int max_consecutive_errors = 50;  // failed exchanges in a row before giving up
-  double stop_ramp_ms = 30.0;       // stop(): tensions ramp to minimum over this time
-  bool try_realtime = true;         // ask for SCHED_FIFO
-  int realtime_priority = 70;
-  double velocity_cutoff_hz = 50.0;
-
-  // A config with the frame's tension limits.
-  static ServoConfig for_frame(const FramePreset &frame);
-};
 
 struct GripState {
   cv::Vec3d position_m{0, 0, 0};  // grip centre, device frame
@@ -100,7 +86,7 @@ class Servo {
   Servo &operator=(const Servo &) = delete;
 
   // Checks the config, reads the encoders once and calibrates (the grip is
-  // assumed at the centre, SPEC), then spawns the servo thread. False with a
+  // assumed at the centre, README "Kinematics"), then spawns the servo thread. False with a
   // sentence in *error when the config is invalid or the device does not answer.
   bool start(std::string *error);
   // Hands a new target to the loop; never blocks on it. NaN/inf targets are
@@ -153,19 +139,22 @@ class Servo {
   struct Histograms;
 
   void run() noexcept;
+  void request_realtime() noexcept;
+  // Reads a fresh target into the shaper, if one was handed in since the last.
+  void take_fresh_target(TargetShaper &shaper, int64_t wake_ns) noexcept;
+  // What a tick did, into the stats.
+  void record(const TickResult &r, const TargetShaper &shaper) noexcept;
+  void publish_grip() noexcept;
   void publish_target(const Target &t) noexcept;
   void fail(std::string message);
-  void encode_tensions(const Tensions &t) noexcept;
 
   std::unique_ptr<Transport> transport_;
   ServoConfig cfg_;
-  Kinematics kin_;
-  TensionDistribution qp_;
-  GripVelocity velocity_;
-  EncoderExtender encoders_;
-  Pose pose_;
-  Packet out_{};
-  Packet in_{};
+  ServoTick tick_;
+  // Loop state, touched by the servo thread only (and by start() before it).
+  StatsPod st_{};
+  uint64_t last_seq_ = 0;
+  int64_t pending_handed_ns_ = 0;  // set_target() time of a target not yet on the wire
 
   std::thread thread_;
   std::atomic<bool> running_{false};
@@ -175,7 +164,6 @@ class Servo {
 
   std::atomic_flag target_writer_ = ATOMIC_FLAG_INIT;
   uint64_t target_seq_ = 0;  // guarded by target_writer_
-  uint64_t start_seq_ = 0;   // target sequence when start() spawned the thread
   SeqLock<Target> target_;
   SeqLock<GripPod> grip_;
   SeqLock<StatsPod> stats_;

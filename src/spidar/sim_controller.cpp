@@ -177,13 +177,11 @@ void SimController::step_locked(double h) {
   const double inertia = cfg_.grip_inertia_kg_m2;
   const double kr = cfg_.hand_rot_stiffness_nm_rad;
   const double cr = cfg_.hand_rot_damping_nm_s_rad;
-  const cv::Vec3d e =
-      vector_from_rotation(state_.grip.orientation * cfg_.hand_rest.orientation.t());
+  const cv::Vec3d e = rotation_log(state_.grip.orientation * cfg_.hand_rest.orientation.t());
   const cv::Vec3d w_next =
       (inertia / h * state_.angular_velocity_rad_s + tau - kr * e) / (inertia / h + kr * h + cr);
   state_.angular_velocity_rad_s = w_next;
-  state_.grip.orientation =
-      orthonormalized(rotation_from_vector(h * w_next) * state_.grip.orientation);
+  nearest_rotation(rotation_exp(h * w_next) * state_.grip.orientation, &state_.grip.orientation);
   state_.time_s += h;
 }
 

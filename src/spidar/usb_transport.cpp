@@ -174,9 +174,14 @@ std::unique_ptr<UsbTransport> UsbTransport::open(const UsbSelector &sel, std::st
     if (!failure_where.empty()) m = "(" + failure_where + ") " + m;
     if (last_failure == LIBUSB_ERROR_NOT_FOUND) {
       std::ostringstream s;
-      if (!sel.serial.empty()) s << " No connected one has serial number '" << sel.serial << "'.";
-      if (sel.bus >= 0 || sel.address >= 0)
-        s << " None is at bus " << sel.bus << " address " << sel.address << ".";
+      // Name only what was asked: usb-bus=3 alone is "on bus 3", no address.
+      std::string place;
+      if (sel.bus >= 0) place += " on bus " + std::to_string(sel.bus);
+      if (sel.address >= 0) place += " at address " + std::to_string(sel.address);
+      if (!sel.serial.empty())
+        s << " None" << place << " has serial number '" << sel.serial << "'.";
+      else if (!place.empty())
+        s << " None is" << place << ".";
       if (saw_simple_board)
         s << " An older SPIDAR 'Simple' board (0x0CEC:0x0203) is attached; it speaks another "
              "protocol and is not supported.";
@@ -184,7 +189,7 @@ std::unique_ptr<UsbTransport> UsbTransport::open(const UsbSelector &sel, std::st
     }
     return say(m);
   }
-  // Start from clean pipes (SPEC: reset aborts and resets the OUT pipe).
+  // Start from clean pipes (src/spidar/README.md, "Protocol": reset).
   t->reset();
   return t;
 }

@@ -1,4 +1,4 @@
-// SPIDAR-G benchmarks (issue 3 closing note): tension QP and pose solve
+// SPIDAR-G benchmarks (src/spidar/README.md, "Servo loop"): tension QP and pose solve
 // times, and the 1 kHz servo against the simulated controller for N seconds:
 // achieved rate, period error p50/p99/max, overruns, latency from
 // set_target() to the first exchange carrying it, minor page faults.
@@ -22,6 +22,7 @@
 #include <vector>
 
 using namespace haptic::spidar;
+using haptic::rotation_exp;
 
 namespace {
 
@@ -64,7 +65,7 @@ void bench_qp() {
     const double t = i * 1e-3;
     pose.position_m =
         cv::Vec3d(0.02 * std::sin(t), 0.02 * std::cos(0.7 * t), 0.01 * std::sin(1.3 * t));
-    pose.orientation = rotation_from_vector(cv::Vec3d(0.2 * std::sin(0.5 * t), 0, 0.1));
+    pose.orientation = rotation_exp(cv::Vec3d(0.2 * std::sin(0.5 * t), 0, 0.1));
     kin.geometry(pose, &g);
     if (i % 33 == 0) {
       f = cv::Vec3d(8 * u(rng), 8 * u(rng), 8 * u(rng));
@@ -106,7 +107,7 @@ void bench_pose() {
     Pose truth;
     truth.position_m =
         cv::Vec3d(0.02 * std::sin(2 * t), 0.02 * std::cos(1.4 * t), 0.01 * std::sin(3 * t));
-    truth.orientation = rotation_from_vector(cv::Vec3d(0, 0.3 * std::sin(t), 0.1));
+    truth.orientation = rotation_exp(cv::Vec3d(0, 0.3 * std::sin(t), 0.1));
     StringLengths l;
     kin.lengths_from_counts(kin.counts_from_lengths(kin.string_lengths(truth), zero), &l);
     const int64_t t0 = now_ns();

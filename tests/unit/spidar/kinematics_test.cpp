@@ -12,7 +12,7 @@ namespace haptic::spidar {
 namespace {
 
 double rotation_error_rad(const cv::Matx33d &a, const cv::Matx33d &b) {
-  return cv::norm(vector_from_rotation(a * b.t()));
+  return cv::norm(rotation_log(a * b.t()));
 }
 
 // The grip centre can go as far as the frame half-size less the grip radius
@@ -27,9 +27,9 @@ cv::Vec3d workspace_point(const FramePreset &f, double fx, double fy, double fz)
 TEST(Kinematics, RotationVectorRoundTrip) {
   for (const cv::Vec3d &w : {cv::Vec3d(0, 0, 0), cv::Vec3d(1e-9, 0, 0), cv::Vec3d(0.3, -0.2, 0.1),
                              cv::Vec3d(0, 3.0, 0), cv::Vec3d(0, 0, M_PI - 1e-9)}) {
-    const cv::Matx33d r = rotation_from_vector(w);
+    const cv::Matx33d r = rotation_exp(w);
     EXPECT_LT(cv::norm(r * r.t() - cv::Matx33d::eye()), 1e-12);
-    EXPECT_LT(cv::norm(vector_from_rotation(r) - w), 1e-6) << w;
+    EXPECT_LT(cv::norm(rotation_log(r) - w), 1e-6) << w;
   }
 }
 
@@ -37,7 +37,7 @@ TEST(Kinematics, StructureMatrixIsMinusLengthJacobian) {
   const Kinematics k(g6x3_frame());
   Pose pose;
   pose.position_m = cv::Vec3d(0.01, -0.02, 0.005);
-  pose.orientation = rotation_from_vector(cv::Vec3d(0.2, -0.1, 0.3));
+  pose.orientation = rotation_exp(cv::Vec3d(0.2, -0.1, 0.3));
   StringGeometry g;
   k.geometry(pose, &g);
   const double h = 1e-7;
@@ -48,7 +48,7 @@ TEST(Kinematics, StructureMatrixIsMinusLengthJacobian) {
     if (axis < 3)
       p.position_m += d;
     else
-      p.orientation = rotation_from_vector(d) * p.orientation;
+      p.orientation = rotation_exp(d) * p.orientation;
     const StringLengths l = k.string_lengths(p);
     for (int i = 0; i < kStrings; ++i)
       EXPECT_NEAR((l[i] - g.length_m[i]) / h, -g.a(i, axis), 1e-5)
@@ -100,7 +100,7 @@ TEST(Kinematics, PoseRoundTripOverWorkspace) {
         for (double fz : {-0.6, 0.0, 0.6}) {
           Pose truth;
           truth.position_m = workspace_point(f, fx, fy, fz);
-          truth.orientation = rotation_from_vector(cv::Vec3d(rot(rng), rot(rng), rot(rng)));
+          truth.orientation = rotation_exp(cv::Vec3d(rot(rng), rot(rng), rot(rng)));
           expect_round_trip(f, truth, 2000, 1e-9, 1e-7);
         }
   }
@@ -116,7 +116,7 @@ TEST(Kinematics, PoseRoundTripNearEdges) {
       for (double fz : {-0.95, 0.95}) {
         Pose truth;
         truth.position_m = workspace_point(f, fx, fy, fz);
-        truth.orientation = rotation_from_vector(cv::Vec3d(0.35 * fx, -0.35 * fy, 0.35 * fz));
+        truth.orientation = rotation_exp(cv::Vec3d(0.35 * fx, -0.35 * fy, 0.35 * fz));
         expect_round_trip(f, truth, 2000, 1e-8, 1e-6);
       }
   for (int axis = 0; axis < 3; ++axis)
@@ -143,7 +143,7 @@ TEST(Kinematics, TracksMotionAtTwoIterationsPerTick) {
     Pose truth;
     truth.position_m = cv::Vec3d(0.02 * std::cos(2 * M_PI * t) - 0.02,
                                  0.02 * std::sin(2 * M_PI * t), 0.01 * std::sin(4 * M_PI * t));
-    truth.orientation = rotation_from_vector(cv::Vec3d(0, 0.3 * std::sin(2 * M_PI * t), 0));
+    truth.orientation = rotation_exp(cv::Vec3d(0, 0.3 * std::sin(2 * M_PI * t), 0));
     const EncoderCounts counts = k.counts_from_lengths(k.string_lengths(truth), zero);
     StringLengths l;
     k.lengths_from_counts(counts, &l);
@@ -180,7 +180,7 @@ TEST(GripVelocity, ConstantMotion) {
   Pose p;
   for (int i = 0; i <= 100; ++i) {
     p.position_m = cv::Vec3d(0.1 * i * 1e-3, 0, -0.05 * i * 1e-3);
-    p.orientation = rotation_from_vector(cv::Vec3d(0, 0, 2.0 * i * 1e-3));
+    p.orientation = rotation_exp(cv::Vec3d(0, 0, 2.0 * i * 1e-3));
     v.update(p, i * 1'000'000);
   }
   EXPECT_NEAR(v.linear_m_s()[0], 0.1, 1e-6);

@@ -317,7 +317,7 @@ TEST(Servo, GripFollowsTheHand) {
   ASSERT_TRUE(rig.servo->start(nullptr));
   Pose rest;
   rest.position_m = cv::Vec3d(0.012, -0.008, 0.005);
-  rest.orientation = rotation_from_vector(cv::Vec3d(0.1, 0, 0));
+  rest.orientation = rotation_exp(cv::Vec3d(0.1, 0, 0));
   rig.sim->set_hand_rest(rest);
   hold(*rig.servo, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), 300ms);
   const GripState g = rig.servo->grip();
@@ -326,7 +326,7 @@ TEST(Servo, GripFollowsTheHand) {
   EXPECT_TRUE(g.valid);
   EXPECT_LT(cv::norm(g.position_m - sim.grip.position_m), 1e-4);
   EXPECT_LT(cv::norm(g.position_m - rest.position_m), 1e-3);
-  EXPECT_LT(cv::norm(vector_from_rotation(g.orientation * sim.grip.orientation.t())), 5e-3);
+  EXPECT_LT(cv::norm(rotation_log(g.orientation * sim.grip.orientation.t())), 5e-3);
   EXPECT_LT(cv::norm(g.velocity_m_s), 0.01);
   EXPECT_GT(g.stamp_ns, 0);
 }

@@ -58,7 +58,7 @@ TEST(SimController, EncodersWrapAndDecodeToThePose) {
   kin.calibrate(ext.counts());
   Pose rest;
   rest.position_m = cv::Vec3d(0.015, -0.02, 0.01);
-  rest.orientation = rotation_from_vector(cv::Vec3d(0, 0.2, 0));
+  rest.orientation = rotation_exp(cv::Vec3d(0, 0.2, 0));
   sim.set_hand_rest(rest);
   Pose est;
   bool wrapped = false;
@@ -75,7 +75,7 @@ TEST(SimController, EncodersWrapAndDecodeToThePose) {
   EXPECT_TRUE(wrapped);
   const SimSnapshot s = sim.snapshot();
   EXPECT_LT(cv::norm(est.position_m - s.grip.position_m), 1e-4);
-  EXPECT_LT(cv::norm(vector_from_rotation(est.orientation * s.grip.orientation.t())), 5e-3);
+  EXPECT_LT(cv::norm(rotation_log(est.orientation * s.grip.orientation.t())), 5e-3);
 }
 
 TEST(SimController, StringForcePullsTheGripAgainstTheHand) {

@@ -23,7 +23,7 @@ Pose random_pose(std::mt19937 &rng) {
   std::uniform_real_distribution<double> pos(-0.025, 0.025), rot(-0.4, 0.4);
   Pose p;
   p.position_m = cv::Vec3d(pos(rng), pos(rng), pos(rng));
-  p.orientation = rotation_from_vector(cv::Vec3d(rot(rng), rot(rng), rot(rng)));
+  p.orientation = rotation_exp(cv::Vec3d(rot(rng), rot(rng), rot(rng)));
   return p;
 }
 
