@@ -18,6 +18,13 @@ double ramp_fraction(int64_t elapsed_ns, int64_t ramp_ns) noexcept {
   return std::clamp(static_cast<double>(elapsed_ns) / static_cast<double>(ramp_ns), 0.0, 1.0);
 }
 
+// a + f·(b − a), exactly b once f reaches 1 (rounding must not leave a
+// string a hair above minimum tension, or a target a hair off).
+template <typename T>
+T lerp(const T &a, const T &b, double f) noexcept {
+  return f >= 1.0 ? b : T(a + f * (b - a));
+}
+
 }  // namespace
 
 TargetShaper::TargetShaper(double smoothing_ms, double watchdog_ms) noexcept
@@ -32,8 +39,15 @@ void TargetShaper::reset(int64_t now_ns) noexcept {
   trips_ = 0;
 }
 
+Wrench TargetShaper::ramp_value(int64_t now_ns) const noexcept {
+  const double a = ramp_fraction(now_ns - ramp_start_ns_, ramp_ns_);
+  return Wrench{lerp(start_.force_n, goal_.force_n, a), lerp(start_.torque_nm, goal_.torque_nm, a)};
+}
+
 void TargetShaper::ramp_to(const Wrench &goal, int64_t now_ns, int64_t ramp_ns) noexcept {
-  start_ = shaped_;
+  // From where the wrench stands at now_ns, so there is never a jump
+  // whatever the call cadence.
+  start_ = ramp_value(now_ns);
   goal_ = goal;
   ramp_start_ns_ = now_ns;
   ramp_ns_ = ramp_ns;
@@ -51,9 +65,7 @@ const Wrench &TargetShaper::at(int64_t now_ns) noexcept {
     if (cv::norm(goal_.force_n) > 0 || cv::norm(goal_.torque_nm) > 0) ++trips_;
     ramp_to(Wrench{}, now_ns, std::max(smoothing_ns_, kWatchdogRampMinNs));
   }
-  const double a = ramp_fraction(now_ns - ramp_start_ns_, ramp_ns_);
-  shaped_.force_n = start_.force_n + a * (goal_.force_n - start_.force_n);
-  shaped_.torque_nm = start_.torque_nm + a * (goal_.torque_nm - start_.torque_nm);
+  shaped_ = ramp_value(now_ns);
   return shaped_;
 }
 
@@ -69,7 +81,7 @@ void StopRamp::begin(const Tensions &from, int64_t now_ns) noexcept {
 Tensions StopRamp::at(int64_t now_ns, bool *done) const noexcept {
   const double f = ramp_fraction(now_ns - start_ns_, ramp_ns_);
   Tensions t;
-  for (int i = 0; i < kStrings; ++i) t[i] = from_[i] + f * (tension_min_n_ - from_[i]);
+  for (int i = 0; i < kStrings; ++i) t[i] = lerp(from_[i], tension_min_n_, f);
   if (done) *done = f >= 1.0;
   return t;
 }

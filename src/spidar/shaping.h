@@ -36,7 +36,8 @@ class TargetShaper {
   // A fresh target at now_ns: ramp from the current shaped wrench to it.
   void take(const Wrench &goal, int64_t now_ns) noexcept;
   // The shaped wrench at now_ns (not before the last take()); trips the
-  // watchdog when the last fresh target is older than watchdog_ms.
+  // watchdog when the last fresh target is older than watchdog_ms. Calls
+  // may come at any cadence: a ramp always starts where the last one stands.
   const Wrench &at(int64_t now_ns) noexcept;
 
   const Wrench &shaped() const noexcept { return shaped_; }
@@ -45,6 +46,7 @@ class TargetShaper {
   uint64_t watchdog_trips() const noexcept { return trips_; }
 
  private:
+  Wrench ramp_value(int64_t now_ns) const noexcept;  // the current ramp at now_ns
   void ramp_to(const Wrench &goal, int64_t now_ns, int64_t ramp_ns) noexcept;
 
   int64_t smoothing_ns_;

@@ -1,5 +1,5 @@
 # tests/unit/<folder>: each src/ folder's library on its own, no GStreamer;
 # test <name> of a folder is <folder>/<name>_test.cpp.
-foreach folder : ['features', 'motion', 'gain', 'pose', 'spidar', 'synth', 'overlay']
+foreach folder : ['geometry', 'features', 'motion', 'gain', 'pose', 'spidar', 'synth', 'overlay']
   subdir(folder)
 endforeach

@@ -1,6 +1,7 @@
 // Kinematics: structure matrix against finite differences, pose round trips
 // (pose -> string lengths -> pose) over the workspace including its edges,
 // tracking at 2 Gauss-Newton iterations a tick, and damping under rank loss.
+// The rotation maths it uses is tested in tests/unit/geometry.
 #include "spidar/kinematics.h"
 
 #include <gtest/gtest.h>
@@ -22,15 +23,6 @@ cv::Vec3d workspace_point(const FramePreset &f, double fx, double fy, double fz)
   const cv::Matx33d ry(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
   const cv::Vec3d reach = f.half_size_m - cv::Vec3d::all(f.grip_radius_m);
   return ry * cv::Vec3d(fx * reach[0], fy * reach[1], fz * reach[2]);
-}
-
-TEST(Kinematics, RotationVectorRoundTrip) {
-  for (const cv::Vec3d &w : {cv::Vec3d(0, 0, 0), cv::Vec3d(1e-9, 0, 0), cv::Vec3d(0.3, -0.2, 0.1),
-                             cv::Vec3d(0, 3.0, 0), cv::Vec3d(0, 0, M_PI - 1e-9)}) {
-    const cv::Matx33d r = rotation_exp(w);
-    EXPECT_LT(cv::norm(r * r.t() - cv::Matx33d::eye()), 1e-12);
-    EXPECT_LT(cv::norm(rotation_log(r) - w), 1e-6) << w;
-  }
 }
 
 TEST(Kinematics, StructureMatrixIsMinusLengthJacobian) {

@@ -1,5 +1,6 @@
 # tests/unit/spidar: the SPIDAR-G library (no GStreamer).
-foreach t : ['protocol', 'kinematics', 'tension_distribution', 'sim_controller', 'device']
+foreach t : ['protocol', 'kinematics', 'tension_distribution', 'sim_controller', 'device',
+             'shaping', 'tick_schedule', 'servo_tick']
   exe = executable('unit-spidar-' + t, t + '_test.cpp',
     dependencies : [haptic_spidar_dep, gtest_dep])
   test('unit-spidar-' + t, exe, env : test_env, timeout : 60, suite : ['unit', 'spidar'])

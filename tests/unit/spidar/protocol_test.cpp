@@ -111,6 +111,24 @@ TEST(Protocol, EncoderFollowsManyWrapsBothWays) {
   }
 }
 
+TEST(DaEchoCheck, TakesThisPacketOrThePacketBeforeNothingElse) {
+  DaEchoCheck check;
+  const DaValues a = {1, 2, 3, 4, 5, 6, 7, 8};
+  const DaValues b = {1, 2, 3, 4, 5, 6, 7, 9};
+  const DaValues c = {-1, 2, 3, 4, 5, 6, 7, 8};
+  EXPECT_TRUE(check.answers(a, a));
+  EXPECT_FALSE(check.answers(a, b));  // nothing was sent before
+  check.sent(a);
+  EXPECT_TRUE(check.answers(b, b));
+  EXPECT_TRUE(check.answers(b, a));   // the amp may echo what it last applied
+  EXPECT_FALSE(check.answers(b, c));  // garbage
+  check.sent(b);
+  EXPECT_FALSE(check.answers(c, a));  // two packets back is too old
+  check.reset();
+  EXPECT_FALSE(check.answers(c, b));
+  EXPECT_TRUE(check.answers(c, c));
+}
+
 TEST(FramePreset, G6X3Constants) {
   const FramePreset f = g6x3_frame();
   EXPECT_EQ(f.name, "g6x3");
