@@ -31,6 +31,45 @@ GstBuffer *push_frame(GstHarness *hh, const synth::SceneRenderer &scene, int i,
 
 }  // namespace
 
+TEST(GainControl, PropertyDefaultsAreGainSettingsDefaults) {
+  // One source for each default: src/gain/gain_law.h's GainSettings{}. The
+  // numbers are spelled out too, so a change there is a change here.
+  GstElement *e = gst_element_factory_make("gaincontrol", nullptr);
+  ASSERT_NE(e, nullptr);
+  GObjectClass *k = G_OBJECT_GET_CLASS(e);
+  auto default_double = [&](const char *name) {
+    GParamSpec *p = g_object_class_find_property(k, name);
+    EXPECT_NE(p, nullptr) << name;
+    return p ? G_PARAM_SPEC_DOUBLE(p)->default_value : NAN;
+  };
+  EXPECT_DOUBLE_EQ(default_double("fmax"), 2.0);
+  EXPECT_DOUBLE_EQ(default_double("alpha"), 0.01);
+  EXPECT_DOUBLE_EQ(default_double("tau-max"), 0.05);
+  EXPECT_DOUBLE_EQ(default_double("beta"), 0.01);
+  EXPECT_FALSE(G_PARAM_SPEC_BOOLEAN(g_object_class_find_property(k, "per-axis"))->default_value);
+  EXPECT_EQ(G_PARAM_SPEC_ENUM(g_object_class_find_property(k, "method"))->default_value,
+            GST_HAPTIC_LAW_ARCTAN);
+  // A fresh element holds the defaults it advertises.
+  gdouble fmax = 0, alpha = 0, tau_max = 0, beta = 0;
+  gboolean per_axis = TRUE;
+  gint method = -1;
+  g_object_get(e, "fmax", &fmax, "alpha", &alpha, "tau-max", &tau_max, "beta", &beta, "per-axis",
+               &per_axis, "method", &method, nullptr);
+  EXPECT_DOUBLE_EQ(fmax, default_double("fmax"));
+  EXPECT_DOUBLE_EQ(alpha, default_double("alpha"));
+  EXPECT_DOUBLE_EQ(tau_max, default_double("tau-max"));
+  EXPECT_DOUBLE_EQ(beta, default_double("beta"));
+  EXPECT_FALSE(per_axis);
+  EXPECT_EQ(method, GST_HAPTIC_LAW_ARCTAN);
+  // The blurbs say the units the laws see: s/px or s/mm for α, s/deg for β.
+  const std::string alpha_blurb = g_param_spec_get_blurb(g_object_class_find_property(k, "alpha"));
+  EXPECT_NE(alpha_blurb.find("s/px"), std::string::npos) << alpha_blurb;
+  EXPECT_NE(alpha_blurb.find("s/mm"), std::string::npos) << alpha_blurb;
+  const std::string beta_blurb = g_param_spec_get_blurb(g_object_class_find_property(k, "beta"));
+  EXPECT_NE(beta_blurb.find("s/deg"), std::string::npos) << beta_blurb;
+  gst_object_unref(e);
+}
+
 TEST(GainControl, ArctanByDefaultImageYIsDeviceMinusY) {
   GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol fmax=2");
   gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());

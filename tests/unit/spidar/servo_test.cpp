@@ -116,6 +116,9 @@ TEST(Servo, NoHeapAllocationPerTick) {
 TEST(Servo, GripForceFollowsTarget) {
   ServoConfig cfg;
   cfg.smoothing_ms = 20;
+  // The Springhead weights, whose shortfall the residual must account for
+  // (ServoConfig{} uses accurate(): ServoTick.StringsPullWhatTheQpPlanned).
+  cfg.weights = TensionWeights::spec();
   Rig rig = make_rig(held_hand(), cfg);
   ASSERT_TRUE(rig.servo->start(nullptr));
   const cv::Vec3d zero(0, 0, 0);
@@ -134,10 +137,24 @@ TEST(Servo, GripForceFollowsTarget) {
     // ...and it misses the target by no more than the residual the QP reports.
     EXPECT_LT(cv::norm(sim.string_force_n - f), s.qp_force_residual_n + 0.05) << f;
     EXPECT_LT(cv::norm(sim.string_torque_nm - t), s.qp_torque_residual_nm + 2e-3) << f;
-    // The SPEC weights cost some force (s = 0.3), but it points the right way.
+    // spec() costs some force (s = 0.3), but it points the right way.
     EXPECT_GT(sim.string_force_n.dot(f) / (cv::norm(f) * cv::norm(sim.string_force_n)), 0.98);
   }
   rig.servo->stop();
+}
+
+TEST(Servo, DefaultWeightsReproduceTheTarget) {
+  ServoConfig cfg;  // TensionWeights::accurate()
+  cfg.smoothing_ms = 20;
+  Rig rig = make_rig(held_hand(), cfg);
+  ASSERT_TRUE(rig.servo->start(nullptr));
+  const cv::Vec3d f(3, -2, 1);
+  hold(*rig.servo, f, cv::Vec3d(0, 0, 0), 300ms);
+  const ServoStats s = rig.servo->stats();
+  const SimSnapshot sim = rig.sim->snapshot();
+  rig.servo->stop();
+  EXPECT_LT(s.qp_force_residual_n, 1e-3);
+  EXPECT_LT(cv::norm(sim.string_force_n - f), 0.05);
 }
 
 TEST(Servo, TargetStepIsRampedOverSmoothing) {

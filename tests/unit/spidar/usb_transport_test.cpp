@@ -121,6 +121,32 @@ TEST_F(UsbTransportTest, SelectsBySerialAndAddress) {
   EXPECT_NE(error.find("No SPIDAR-G"), std::string::npos) << error;
 }
 
+TEST_F(UsbTransportTest, NoMatchNamesOnlyWhatWasAsked) {
+  std::string error;
+  UsbSelector sel;
+  sel.bus = 3;  // spidarsink device=usb usb-bus=3
+  EXPECT_FALSE(UsbTransport::open(sel, &error));
+  EXPECT_NE(error.find("None is on bus 3."), std::string::npos) << error;
+  EXPECT_EQ(error.find("address"), std::string::npos) << error;
+  EXPECT_EQ(error.find("-1"), std::string::npos) << error;
+  EXPECT_EQ(error.find("serial"), std::string::npos) << error;
+
+  sel = UsbSelector{};
+  sel.address = 9;
+  EXPECT_FALSE(UsbTransport::open(sel, &error));
+  EXPECT_NE(error.find("None is at address 9."), std::string::npos) << error;
+  EXPECT_EQ(error.find("bus -1"), std::string::npos) << error;
+
+  sel.bus = 1;
+  EXPECT_FALSE(UsbTransport::open(sel, &error));
+  EXPECT_NE(error.find("None is on bus 1 at address 9."), std::string::npos) << error;
+
+  sel.address = -1;
+  sel.serial = "SPG-0099";
+  EXPECT_FALSE(UsbTransport::open(sel, &error));
+  EXPECT_NE(error.find("None on bus 1 has serial number 'SPG-0099'."), std::string::npos) << error;
+}
+
 TEST_F(UsbTransportTest, StallIsClearedAndRetried) {
   std::string error;
   auto t = UsbTransport::open(UsbSelector{}, &error);
