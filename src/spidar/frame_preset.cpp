@@ -7,9 +7,9 @@
 namespace haptic::spidar {
 namespace {
 
-// Builds a frame with the G6X3 string layout (SPEC table: motor exit i and its
+// Builds a frame with the G6X3 string layout (README, "Frame geometry": motor exit i and its
 // grip attachment), given half-sizes, grip radius and constants. The other
-// frames are assumed to share the G6X3 layout and the -45° turn; SPEC gives
+// frames are assumed to share the G6X3 layout and the -45° turn; Springhead gives
 // only their sizes and constants.
 FramePreset make_frame(std::string name, double px, double py, double pz, double g,
                        double volts_per_newton, double metres_per_pulse, double tmin, double tmax) {
@@ -40,13 +40,13 @@ FramePreset make_frame(std::string name, double px, double py, double pz, double
       {0, +g, 0},
       {0, +g, 0},
   }};
-  // SPEC: "the whole layout rotated -45° about y" — motors and attachments.
+  // The whole layout, motors and attachments, turned -45° about y (README, "Frame geometry").
   const double a = -M_PI / 4;
   const cv::Matx33d ry(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
   for (int i = 0; i < kStrings; ++i) {
     f.motor_m[i] = ry * motor[i];
     f.attach_m[i] = ry * attach[i];
-    // SPEC: "Length per pulse is negated for motors 2-5".
+    // Length per pulse is negated for motors 2-5 (README, "Frame geometry").
     f.metres_per_pulse[i] = (i >= 2 && i <= 5) ? -metres_per_pulse : metres_per_pulse;
   }
   return f;

@@ -1,5 +1,5 @@
 // SPIDAR-G frame presets: where the eight motors and grip attachments are,
-// and the per-frame electrical constants. SPEC: "SPIDAR-G facts".
+// and the per-frame electrical constants (src/spidar/README.md, "Frame geometry").
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -12,7 +12,7 @@
 
 namespace haptic::spidar {
 
-// Eight strings, eight motors, eight encoders (SPEC).
+// Eight strings, eight motors, eight encoders (README, "Frame geometry").
 inline constexpr int kStrings = 8;
 
 // Geometry and constants of one SPIDAR-G frame. Positions are in the device

@@ -65,7 +65,7 @@ PoseSolveResult Kinematics::solve_pose(const StringLengths &measured, Pose *pose
     geometry(*pose, &g);
     cv::Vec<double, kStrings> r;
     for (int i = 0; i < kStrings; ++i) r[i] = g.length_m[i] - measured[i];
-    // SPEC: (AᵀA + σI)·Δx = Aᵀ·residual, σ = 0.001.
+    // (AᵀA + σI)·Δx = Aᵀ·residual, σ = 0.001 (README, "Kinematics").
     cv::Matx<double, 6, 6> n = g.a.t() * g.a;
     for (int k = 0; k < 6; ++k) n(k, k) += kDamping;
     const cv::Vec<double, 6> rhs = g.a.t() * r;
@@ -77,7 +77,7 @@ PoseSolveResult Kinematics::solve_pose(const StringLengths &measured, Pose *pose
     pose->position_m += cv::Vec3d(dx[0], dx[1], dx[2]);
     cv::Vec3d dtheta(dx[3], dx[4], dx[5]);
     const double angle = cv::norm(dtheta);
-    // SPEC: rotation step clamped to π/2.
+    // Rotation step clamped to π/2 (README, "Kinematics").
     if (angle > kMaxRotationStepRad) dtheta *= kMaxRotationStepRad / angle;
     // Kept a rotation against rounding; a non-finite step fails the solve.
     if (!nearest_rotation(rotation_exp(dtheta) * pose->orientation, &pose->orientation)) {

@@ -1,6 +1,6 @@
 // SPIDAR-G string kinematics: string geometry at a grip pose, calibration at
 // the frame centre, pose from the eight string lengths by damped Gauss-Newton,
-// and grip velocity. SPEC: "SPIDAR-G facts".
+// and grip velocity (src/spidar/README.md, "Kinematics").
 #pragma once
 
 #include "geometry/rotation.h"
@@ -42,7 +42,8 @@ struct PoseSolveResult {
 
 class Kinematics {
  public:
-  // SPEC: damping σ = 0.001 and rotation step clamp π/2 of the Gauss-Newton.
+  // Damping σ = 0.001 and rotation step clamp π/2 of the Gauss-Newton
+  // (README, "Kinematics").
   static constexpr double kDamping = 0.001;
   static constexpr double kMaxRotationStepRad = M_PI / 2;
 
@@ -54,7 +55,7 @@ class Kinematics {
   void geometry(const Pose &pose, StringGeometry *g) const noexcept;
   StringLengths string_lengths(const Pose &pose) const noexcept;
 
-  // SPEC calibration: the grip is at the centre with identity orientation, so
+  // Calibration (README, "Kinematics"): the grip is at the centre with identity orientation, so
   // string i is |motor_i − a_i| long when the encoders read `counts`.
   void calibrate(const EncoderCounts &counts) noexcept;
   bool calibrated() const noexcept { return calibrated_; }
@@ -66,7 +67,7 @@ class Kinematics {
   EncoderCounts counts_from_lengths(const StringLengths &lengths,
                                     const EncoderCounts &counts_at_centre) const noexcept;
 
-  // SPEC: pose by damped Gauss-Newton. Starting from *pose, runs `iterations`
+  // Pose by damped Gauss-Newton (README, "Kinematics"). Starting from *pose, runs `iterations`
   // steps of (AᵀA + σI)·Δx = Aᵀ·r with r = model − measured lengths, then
   // p += Δx[0:3], R = Rot(Δx[3:6])·R (dL/dp = −u_i, dL/dθ = −m_i, so A·Δx = r
   // brings the model onto the measurement), with the rotation step clamped

@@ -1,6 +1,6 @@
 // Wire protocol of the SPIDAR-G "SH4 amp" USB controller (0x0CEC:0x0205):
 // one 512-byte bulk OUT packet then one 512-byte bulk IN packet per tick.
-// SPEC: "SPIDAR-G facts", USB 2.0 controller.
+// src/spidar/README.md, "Protocol".
 #pragma once
 
 #include "spidar/frame_preset.h"
@@ -62,7 +62,7 @@ double adc_to_volts(uint16_t adc) noexcept;
 // Extends the controller's 16-bit wrapping encoder counts to 32 bits by
 // differencing consecutive samples: a step is taken as the int16 difference,
 // so any true motion below 0x8000 pulses between two samples is followed in
-// either direction across the wrap (SPEC: "wrap at ±0x8000").
+// either direction across the wrap at ±0x8000 (README, "Protocol").
 class EncoderExtender {
  public:
   // The first sample: counts start at the raw value read as int16.

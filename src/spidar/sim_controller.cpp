@@ -216,7 +216,7 @@ TransportStatus SimController::exchange(const Packet &out, Packet *in) noexcept 
       kin_.counts_from_lengths(kin_.string_lengths(state_.grip), counts_at_centre_);
   for (int i = 0; i < kStrings; ++i) report.encoder[i] = static_cast<uint16_t>(counts[i] & 0xFFFF);
   // A/D: the 21.11 V supply on every channel (the SH4 board's channel map is
-  // not in SPEC; the servo does not read them).
+  // not known (README, "Protocol"); the servo does not read them).
   report.adc.fill(static_cast<uint16_t>(std::lround(21.11 / kAdVoltsFull * kAdDigits)));
   report.pio = 0;
   encode_in(report, in);

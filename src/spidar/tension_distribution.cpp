@@ -46,7 +46,7 @@ TensionResult TensionDistribution::solve(const StructureMatrix &a, const cv::Vec
     reset();
     return bad;
   }
-  // Expand the SPEC objective to ½tᵀQt − cᵀt (times 2):
+  // Expand the objective (README, "Tension QP") to ½tᵀQt − cᵀt (times 2):
   // Q = A·W·Aᵀ + s·I, c = A·W·[F; τ], W = diag(λt, λt, λt, λr, λr, λr).
   Mat8 q;
   Vec8 c;

@@ -1,5 +1,5 @@
-// Force and torque to eight string tensions: the box-constrained QP of SPEC
-// ("Force and torque to tensions"), solved by a primal active-set method on
+// Force and torque to eight string tensions: the box-constrained QP of
+// src/spidar/README.md, "Tension QP", solved by a primal active-set method on
 // the 8x8 normal matrix, warm-started from the previous tick.
 #pragma once
 
@@ -14,7 +14,7 @@ namespace haptic::spidar {
 
 using Tensions = std::array<double, kStrings>;  // N
 
-// SPEC weights: minimise λt·|F − Σ t_i u_i|² + λr·|τ − Σ t_i m_i|² + s·|t|².
+// Weights of: minimise λt·|F − Σ t_i u_i|² + λr·|τ − Σ t_i m_i|² + s·|t|².
 // Note: with s = 0.3 the optimum trades wrench accuracy for low tension, so a
 // feasible wrench is not reproduced exactly (about 10 % short in force at the
 // centre of a G6X3 and far more in torque, whose moment arms are ~2 cm); the
@@ -25,11 +25,11 @@ struct TensionWeights {
   double lambda_r = 6.0;  // torque term, 1/(N·m)²
   double s = 0.3;         // tension regulariser, 1/N²
 
-  // The SPEC weights (the defaults above).
+  // Springhead's weights (the member defaults above).
   static constexpr TensionWeights spec() { return {1.0, 6.0, 0.3}; }
-  // SPEC's λt, λr with a regulariser small enough that every feasible wrench
-  // comes back (to µN): at the G6X3 centre the SPEC weights give 4.05 N for
-  // a 5 N push and no torque at all for 0.05 N·m.
+  // Springhead's λt, λr with a regulariser small enough that every feasible wrench
+  // comes back (to µN): at the G6X3 centre spec() gives 4.05 N for
+  // a 5 N push and no torque at all for 0.05 N·m. ServoConfig{}'s choice.
   static constexpr TensionWeights accurate() { return {1.0, 6.0, 1e-6}; }
 };
 

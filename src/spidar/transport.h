@@ -1,6 +1,6 @@
 // The link to a SPIDAR-G controller: per servo tick, one 512-byte OUT packet
-// is written and one 512-byte IN packet read (SPEC: "one write then one read
-// per tick"). Implemented by the libusb transport and the simulated controller.
+// is written and one 512-byte IN packet read (src/spidar/README.md,
+// "Protocol"). Implemented by the libusb transport and the simulated controller.
 #pragma once
 
 #include "spidar/protocol.h"
@@ -25,7 +25,7 @@ class Transport {
   // thread at the servo rate: must not allocate or take locks shared with the
   // streaming thread.
   virtual TransportStatus exchange(const Packet &out, Packet *in) noexcept = 0;
-  // Recovers the pipes after errors (SPEC "Reset: abort and reset the OUT pipe").
+  // Recovers the pipes after errors (README, "Protocol": reset).
   virtual void reset() noexcept {}
   // A sentence a user can act on that explains the last failed exchange.
   virtual std::string error_message() const = 0;

@@ -3,7 +3,7 @@
 // interface 0, and per tick writes one 512-byte bulk OUT packet to endpoint
 // 0x02 and reads one 512-byte bulk IN packet from 0x86 with short timeouts.
 // Stalls are cleared and retried once; errors become sentences a user can
-// act on (SPEC: Linux practicalities).
+// act on (src/spidar/README.md, "Linux access").
 #pragma once
 
 #include "spidar/transport.h"

@@ -1,4 +1,4 @@
-// Stability catalogue, device room (issue 7): the 1 kHz servo against the
+// Stability catalogue, device room: the 1 kHz servo against the
 // simulated SPIDAR-G with the link misbehaving — encoders wrapping both ways
 // every few ticks, garbage IN packets, a controller that stops answering,
 // unplug and replug — and the tension QP and grip at their limits. What the
@@ -248,7 +248,7 @@ TEST(Device, UnplugAndReplug) {
   ASSERT_TRUE(rig.servo->start(nullptr));
   track_error_m(rig, 100ms, cv::Vec3d(2, 0, 0), "before");
   // Released before the unplug, so the grip is back at the centre where a
-  // new start calibrates (SPEC).
+  // new start calibrates (src/spidar/README.md, "Kinematics").
   track_error_m(rig, 150ms, cv::Vec3d(0, 0, 0), "released");
   rig.link->sim().set_unplugged(true);
   for (int i = 0; i < 100 && rig.servo->running(); ++i) std::this_thread::sleep_for(5ms);

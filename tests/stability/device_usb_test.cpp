@@ -1,5 +1,5 @@
-// Stability catalogue, device room, the case only a USB transfer can make
-// (issue 7): short IN packets, from the libusb transport against a
+// Stability catalogue, device room, the case only a USB transfer can make:
+// short IN packets, from the libusb transport against a
 // umockdev-emulated SH4 amp (tests/common/fake_sh4_usb.h), with its knob that
 // cuts IN transfers short. Runs under umockdev-wrapper (see meson.build).
 #include "spidar/device.h"

@@ -14,7 +14,7 @@ using haptic::linear_gain;
 using haptic::RunningVmax;
 
 namespace {
-constexpr double kJnd = 0.07;  // force JND ≈ 7 % (SPEC, human figures)
+constexpr double kJnd = 0.07;  // force JND ≈ 7 % (Jones 1989, force discrimination)
 }
 
 // Fig. 12: at V1 = 200 and V2 = 400 px/s, α = 0.1 saturates (the change is not

@@ -1,4 +1,5 @@
-// Wire protocol and frame presets against the SPEC byte layout and constants.
+// Wire protocol and frame presets against the byte layout and constants of
+// src/spidar/README.md ("Protocol", "Frame geometry").
 #include "spidar/frame_preset.h"
 #include "spidar/protocol.h"
 

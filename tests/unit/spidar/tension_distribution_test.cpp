@@ -1,6 +1,6 @@
-// Tension QP (SPEC "Force and torque to tensions"): feasible wrenches come
+// Tension QP (src/spidar/README.md, "Tension QP"): feasible wrenches come
 // back, infeasible ones report saturation, tensions always in [min, max],
-// and the SPEC-weighted optimum satisfies its KKT conditions.
+// and the spec()-weighted optimum satisfies its KKT conditions.
 #include "spidar/kinematics.h"
 #include "spidar/tension_distribution.h"
 
@@ -69,11 +69,11 @@ TEST(TensionDistribution, FeasibleWrenchReproduced) {
 }
 
 TEST(TensionDistribution, SpecWeightsReachTheOptimum) {
-  // With the SPEC weights (s = 0.3) the optimum is not the exact wrench: check
+  // With spec() (s = 0.3) the optimum is not the exact wrench: check
   // KKT against the objective and that no feasible perturbation does better.
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> fd(-8, 8), td(-0.2, 0.2), unit(-1, 1);
-  const TensionWeights w;  // SPEC
+  const TensionWeights w = TensionWeights::spec();
   TensionDistribution qp(0.3, 20.0, w);
   for (int n = 0; n < 300; ++n) {
     const StructureMatrix a = matrix_at(random_pose(rng));
