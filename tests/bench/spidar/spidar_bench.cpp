@@ -2,7 +2,7 @@
 // times, and the 1 kHz servo against the simulated controller for N seconds:
 // achieved rate, period error p50/p99/max, overruns, latency from
 // set_target() to the first exchange carrying it, minor page faults.
-//   bench-spidar [--seconds S]
+//   bench-spidar [--seconds S] [--qp-weights accurate|spec]
 #include "spidar/kinematics.h"
 #include "spidar/servo.h"
 #include "spidar/sim_controller.h"
@@ -124,12 +124,13 @@ void bench_pose() {
   std::printf("pose_tracking_worst_error_mm %.4f\n", worst_m * 1e3);
 }
 
-void bench_servo(double seconds) {
+void bench_servo(double seconds, bool spec_weights) {
   SimConfig sim;
   sim.hand_stiffness_n_m = 2000;
   sim.hand_damping_n_s_m = 20;
-  ServoConfig cfg;
+  ServoConfig cfg;  // TensionWeights::accurate() unless --qp-weights spec
   cfg.smoothing_ms = 33;
+  if (spec_weights) cfg.weights = TensionWeights::spec();
   Servo servo(std::make_unique<SimController>(sim), cfg);
   std::string error;
   if (!servo.start(&error)) {
@@ -172,6 +173,7 @@ void bench_servo(double seconds) {
               s.latency_max_ns / 1e3);
   std::printf("servo_shaping_ms %.1f (latency to full force = latency + shaping)\n",
               cfg.smoothing_ms);
+  std::printf("servo_qp_weights %s\n", spec_weights ? "spec" : "accurate");
   std::printf("servo_qp_force_residual_max_n %.3f\n", s.qp_force_residual_max_n);
   std::printf("servo_minor_page_faults_during_run %ld\n", faults1 - faults0);
 }
@@ -180,10 +182,14 @@ void bench_servo(double seconds) {
 
 int main(int argc, char **argv) {
   double seconds = 10;
-  for (int i = 1; i + 1 < argc; ++i)
+  bool spec_weights = false;
+  for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--qp-weights") == 0)
+      spec_weights = std::strcmp(argv[i + 1], "spec") == 0;
+  }
   bench_qp();
   bench_pose();
-  bench_servo(seconds);
+  bench_servo(seconds, spec_weights);
   return 0;
 }
