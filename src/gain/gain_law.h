@@ -75,7 +75,8 @@ class GainController {
 // Image or camera frame (x right, y down, z away from the viewer) to the
 // device frame (x right, y up, z toward the user): a half turn about x,
 // (x, y, z) → (x, −y, −z). A proper rotation, so it maps angular velocity
-// the same way. Image y maps to device −y (src/gain/README.md, "Frames").
+// the same way. Image y maps to device −y, thesis eq. (8b)
+// (src/spidar/README.md, "Frame geometry").
 inline cv::Vec3d camera_to_device(const cv::Vec3d &v) {
   return {v[0], -v[1], -v[2]};
 }

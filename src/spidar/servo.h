@@ -86,8 +86,9 @@ class Servo {
   Servo &operator=(const Servo &) = delete;
 
   // Checks the config, reads the encoders once and calibrates (the grip is
-  // assumed at the centre, README "Kinematics"), then spawns the servo thread. False with a
-  // sentence in *error when the config is invalid or the device does not answer.
+  // assumed at the centre, README, "Kinematics"), then spawns the servo
+  // thread. False with a sentence in *error when the config is invalid or the
+  // device does not answer.
   bool start(std::string *error);
   // Hands a new target to the loop; never blocks on it. NaN/inf targets are
   // rejected and counted; larger than fmax/taumax are scaled down, direction
