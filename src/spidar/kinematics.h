@@ -55,8 +55,9 @@ class Kinematics {
   void geometry(const Pose &pose, StringGeometry *g) const noexcept;
   StringLengths string_lengths(const Pose &pose) const noexcept;
 
-  // Calibration (README, "Kinematics"): the grip is at the centre with identity orientation, so
-  // string i is |motor_i − a_i| long when the encoders read `counts`.
+  // Calibration (README, "Kinematics"): the grip is at the centre with
+  // identity orientation, so string i is |motor_i − a_i| long when the
+  // encoders read `counts`.
   void calibrate(const EncoderCounts &counts) noexcept;
   bool calibrated() const noexcept { return calibrated_; }
   // String lengths for extended encoder counts (needs calibrate()).
@@ -67,11 +68,11 @@ class Kinematics {
   EncoderCounts counts_from_lengths(const StringLengths &lengths,
                                     const EncoderCounts &counts_at_centre) const noexcept;
 
-  // Pose by damped Gauss-Newton (README, "Kinematics"). Starting from *pose, runs `iterations`
-  // steps of (AᵀA + σI)·Δx = Aᵀ·r with r = model − measured lengths, then
-  // p += Δx[0:3], R = Rot(Δx[3:6])·R (dL/dp = −u_i, dL/dθ = −m_i, so A·Δx = r
-  // brings the model onto the measurement), with the rotation step clamped
-  // to π/2.
+  // Pose by damped Gauss-Newton (README, "Kinematics"). Starting from *pose,
+  // runs `iterations` steps of (AᵀA + σI)·Δx = Aᵀ·r with r = model − measured
+  // lengths, then p += Δx[0:3], R = exp(Δx[3:6])·R (dL/dp = −u_i,
+  // dL/dθ = −m_i, so A·Δx = r brings the model onto the measurement), with
+  // the rotation step clamped to π/2.
   // The orientation is kept orthonormal. No allocation.
   // When `at_solution` is given it receives the geometry at the final pose.
   PoseSolveResult solve_pose(const StringLengths &measured, Pose *pose, int iterations = 2,
