@@ -7,10 +7,10 @@
 namespace haptic::spidar {
 namespace {
 
-// Builds a frame with the G6X3 string layout (README, "Frame geometry": motor exit i and its
-// grip attachment), given half-sizes, grip radius and constants. The other
-// frames are assumed to share the G6X3 layout and the -45° turn; Springhead gives
-// only their sizes and constants.
+// Builds a frame with the G6X3 string layout (src/spidar/README.md, "Frame
+// geometry": motor exit i and its grip attachment), given half-sizes, grip
+// radius and constants. The other frames are assumed to share the G6X3 layout
+// and the -45° turn; Springhead gives only their sizes and constants.
 FramePreset make_frame(std::string name, double px, double py, double pz, double g,
                        double volts_per_newton, double metres_per_pulse, double tmin, double tmax) {
   FramePreset f;
@@ -40,7 +40,8 @@ FramePreset make_frame(std::string name, double px, double py, double pz, double
       {0, +g, 0},
       {0, +g, 0},
   }};
-  // The whole layout, motors and attachments, turned -45° about y (README, "Frame geometry").
+  // The whole layout, motors and attachments, turned -45° about y (README,
+  // "Frame geometry").
   const double a = -M_PI / 4;
   const cv::Matx33d ry(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
   for (int i = 0; i < kStrings; ++i) {
