@@ -14,9 +14,9 @@ flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recov
 libs=(-lopencv_core -lopencv_imgproc -lopencv_calib3d)
 echo "==> building fuzz targets in $out"
 clang++ "${flags[@]}" "${cv[@]}" "$src/tests/fuzz/fuzz_in_packet.cpp" \
-  "$src"/src/spidar/{frame_preset,protocol,kinematics}.cpp "${libs[@]}" -o "$out/fuzz_in_packet"
+  "$src"/src/spidar/{frame_preset,protocol,kinematics}.cpp "$src"/src/geometry/{rotation,vec}.cpp "${libs[@]}" -o "$out/fuzz_in_packet"
 clang++ "${flags[@]}" "${cv[@]}" "$src/tests/fuzz/fuzz_model_file.cpp" \
-  "$src"/src/pose/{model_file,posit,euler}.cpp "${libs[@]}" -o "$out/fuzz_model_file"
+  "$src"/src/pose/{model_file,posit,euler}.cpp "$src"/src/geometry/{rotation,vec}.cpp "${libs[@]}" -o "$out/fuzz_model_file"
 status=0
 for t in in_packet model_file; do
   scratch=$(mktemp -d)
