@@ -1,8 +1,9 @@
 // SPIDAR-G string kinematics: string geometry at a grip pose, calibration at
 // the frame centre, pose from the eight string lengths by damped Gauss-Newton,
-// and grip velocity. SPEC: "SPIDAR-G facts".
+// and grip velocity (src/spidar/README.md, "Kinematics").
 #pragma once
 
+#include "geometry/rotation.h"
 #include "spidar/frame_preset.h"
 #include "spidar/protocol.h"
 
@@ -39,16 +40,10 @@ struct PoseSolveResult {
   bool ok = false;            // false when the normal equations failed (pose left as it was)
 };
 
-// Rotation matrix of the rotation vector `w` (axis · angle in rad), Rodrigues.
-cv::Matx33d rotation_from_vector(const cv::Vec3d &w) noexcept;
-// Rotation vector (axis · angle, |angle| <= π) of a rotation matrix.
-cv::Vec3d vector_from_rotation(const cv::Matx33d &r) noexcept;
-// Nearest rotation to an almost-orthonormal matrix (Gram-Schmidt on columns).
-cv::Matx33d orthonormalized(const cv::Matx33d &r) noexcept;
-
 class Kinematics {
  public:
-  // SPEC: damping σ = 0.001 and rotation step clamp π/2 of the Gauss-Newton.
+  // Damping σ = 0.001 and rotation step clamp π/2 of the Gauss-Newton
+  // (README, "Kinematics").
   static constexpr double kDamping = 0.001;
   static constexpr double kMaxRotationStepRad = M_PI / 2;
 
@@ -60,8 +55,9 @@ class Kinematics {
   void geometry(const Pose &pose, StringGeometry *g) const noexcept;
   StringLengths string_lengths(const Pose &pose) const noexcept;
 
-  // SPEC calibration: the grip is at the centre with identity orientation, so
-  // string i is |motor_i − a_i| long when the encoders read `counts`.
+  // Calibration (README, "Kinematics"): the grip is at the centre with
+  // identity orientation, so string i is |motor_i − a_i| long when the
+  // encoders read `counts`.
   void calibrate(const EncoderCounts &counts) noexcept;
   bool calibrated() const noexcept { return calibrated_; }
   // String lengths for extended encoder counts (needs calibrate()).
@@ -72,11 +68,11 @@ class Kinematics {
   EncoderCounts counts_from_lengths(const StringLengths &lengths,
                                     const EncoderCounts &counts_at_centre) const noexcept;
 
-  // SPEC: pose by damped Gauss-Newton. Starting from *pose, runs `iterations`
-  // steps of (AᵀA + σI)·Δx = Aᵀ·r with r = model − measured lengths, then
-  // p += Δx[0:3], R = Rot(Δx[3:6])·R (dL/dp = −u_i, dL/dθ = −m_i, so A·Δx = r
-  // brings the model onto the measurement), with the rotation step clamped
-  // to π/2.
+  // Pose by damped Gauss-Newton (README, "Kinematics"). Starting from *pose,
+  // runs `iterations` steps of (AᵀA + σI)·Δx = Aᵀ·r with r = model − measured
+  // lengths, then p += Δx[0:3], R = exp(Δx[3:6])·R (dL/dp = −u_i,
+  // dL/dθ = −m_i, so A·Δx = r brings the model onto the measurement), with
+  // the rotation step clamped to π/2.
   // The orientation is kept orthonormal. No allocation.
   // When `at_solution` is given it receives the geometry at the final pose.
   PoseSolveResult solve_pose(const StringLengths &measured, Pose *pose, int iterations = 2,

@@ -1,6 +1,6 @@
 // Wire protocol of the SPIDAR-G "SH4 amp" USB controller (0x0CEC:0x0205):
 // one 512-byte bulk OUT packet then one 512-byte bulk IN packet per tick.
-// SPEC: "SPIDAR-G facts", USB 2.0 controller.
+// src/spidar/README.md, "Protocol".
 #pragma once
 
 #include "spidar/frame_preset.h"
@@ -62,7 +62,7 @@ double adc_to_volts(uint16_t adc) noexcept;
 // Extends the controller's 16-bit wrapping encoder counts to 32 bits by
 // differencing consecutive samples: a step is taken as the int16 difference,
 // so any true motion below 0x8000 pulses between two samples is followed in
-// either direction across the wrap (SPEC: "wrap at ±0x8000").
+// either direction across the wrap at ±0x8000 (README, "Protocol").
 class EncoderExtender {
  public:
   // The first sample: counts start at the raw value read as int16.
@@ -76,6 +76,33 @@ class EncoderExtender {
   EncoderCounts16 last_{};
   EncoderCounts counts_{};
   bool primed_ = false;
+};
+
+// The DA echo check (src/spidar/README.md, "Protocol"). The SH4 amp echoes
+// DA values in bytes 0-15 of its answer. An answer that echoes neither the
+// packet just sent nor the one before it is garbage (line noise, another
+// device, a confused controller): its encoder counts are not to be trusted,
+// and one such packet let into the 16-bit extension would move the pose by up
+// to half a metre. Which of the two packets the amp echoes (this one, or the
+// one it last applied) is not known, so either is accepted: real hardware must
+// not be taken for garbage whenever the tensions change.
+class DaEchoCheck {
+ public:
+  // Forgets the packet before (after a restart nothing was sent before).
+  void reset() noexcept { have_previous_ = false; }
+  // Whether `echo` answers `sent`, the DA values of the packet just sent.
+  bool answers(const DaValues &sent, const DaValues &echo) const noexcept {
+    return echo == sent || (have_previous_ && echo == previous_);
+  }
+  // `sent` went out: it is the packet before for the next exchange.
+  void sent(const DaValues &sent) noexcept {
+    previous_ = sent;
+    have_previous_ = true;
+  }
+
+ private:
+  DaValues previous_{};
+  bool have_previous_ = false;
 };
 
 }  // namespace haptic::spidar

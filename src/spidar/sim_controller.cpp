@@ -177,13 +177,11 @@ void SimController::step_locked(double h) {
   const double inertia = cfg_.grip_inertia_kg_m2;
   const double kr = cfg_.hand_rot_stiffness_nm_rad;
   const double cr = cfg_.hand_rot_damping_nm_s_rad;
-  const cv::Vec3d e =
-      vector_from_rotation(state_.grip.orientation * cfg_.hand_rest.orientation.t());
+  const cv::Vec3d e = rotation_log(state_.grip.orientation * cfg_.hand_rest.orientation.t());
   const cv::Vec3d w_next =
       (inertia / h * state_.angular_velocity_rad_s + tau - kr * e) / (inertia / h + kr * h + cr);
   state_.angular_velocity_rad_s = w_next;
-  state_.grip.orientation =
-      orthonormalized(rotation_from_vector(h * w_next) * state_.grip.orientation);
+  nearest_rotation(rotation_exp(h * w_next) * state_.grip.orientation, &state_.grip.orientation);
   state_.time_s += h;
 }
 
@@ -218,7 +216,7 @@ TransportStatus SimController::exchange(const Packet &out, Packet *in) noexcept 
       kin_.counts_from_lengths(kin_.string_lengths(state_.grip), counts_at_centre_);
   for (int i = 0; i < kStrings; ++i) report.encoder[i] = static_cast<uint16_t>(counts[i] & 0xFFFF);
   // A/D: the 21.11 V supply on every channel (the SH4 board's channel map is
-  // not in SPEC; the servo does not read them).
+  // not known (README, "Protocol"); the servo does not read them).
   report.adc.fill(static_cast<uint16_t>(std::lround(21.11 / kAdVoltsFull * kAdDigits)));
   report.pio = 0;
   encode_in(report, in);

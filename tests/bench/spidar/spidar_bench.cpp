@@ -1,8 +1,8 @@
-// SPIDAR-G benchmarks (issue 3 closing note): tension QP and pose solve
+// SPIDAR-G benchmarks (src/spidar/README.md, "Servo loop"): tension QP and pose solve
 // times, and the 1 kHz servo against the simulated controller for N seconds:
 // achieved rate, period error p50/p99/max, overruns, latency from
 // set_target() to the first exchange carrying it, minor page faults.
-//   bench-spidar [--seconds S]
+//   bench-spidar [--seconds S] [--qp-weights accurate|spec]
 #include "spidar/kinematics.h"
 #include "spidar/servo.h"
 #include "spidar/sim_controller.h"
@@ -22,6 +22,7 @@
 #include <vector>
 
 using namespace haptic::spidar;
+using haptic::rotation_exp;
 
 namespace {
 
@@ -64,7 +65,7 @@ void bench_qp() {
     const double t = i * 1e-3;
     pose.position_m =
         cv::Vec3d(0.02 * std::sin(t), 0.02 * std::cos(0.7 * t), 0.01 * std::sin(1.3 * t));
-    pose.orientation = rotation_from_vector(cv::Vec3d(0.2 * std::sin(0.5 * t), 0, 0.1));
+    pose.orientation = rotation_exp(cv::Vec3d(0.2 * std::sin(0.5 * t), 0, 0.1));
     kin.geometry(pose, &g);
     if (i % 33 == 0) {
       f = cv::Vec3d(8 * u(rng), 8 * u(rng), 8 * u(rng));
@@ -106,7 +107,7 @@ void bench_pose() {
     Pose truth;
     truth.position_m =
         cv::Vec3d(0.02 * std::sin(2 * t), 0.02 * std::cos(1.4 * t), 0.01 * std::sin(3 * t));
-    truth.orientation = rotation_from_vector(cv::Vec3d(0, 0.3 * std::sin(t), 0.1));
+    truth.orientation = rotation_exp(cv::Vec3d(0, 0.3 * std::sin(t), 0.1));
     StringLengths l;
     kin.lengths_from_counts(kin.counts_from_lengths(kin.string_lengths(truth), zero), &l);
     const int64_t t0 = now_ns();
@@ -123,12 +124,13 @@ void bench_pose() {
   std::printf("pose_tracking_worst_error_mm %.4f\n", worst_m * 1e3);
 }
 
-void bench_servo(double seconds) {
+void bench_servo(double seconds, bool spec_weights) {
   SimConfig sim;
   sim.hand_stiffness_n_m = 2000;
   sim.hand_damping_n_s_m = 20;
-  ServoConfig cfg;
+  ServoConfig cfg;  // TensionWeights::accurate() unless --qp-weights spec
   cfg.smoothing_ms = 33;
+  if (spec_weights) cfg.weights = TensionWeights::spec();
   Servo servo(std::make_unique<SimController>(sim), cfg);
   std::string error;
   if (!servo.start(&error)) {
@@ -171,6 +173,7 @@ void bench_servo(double seconds) {
               s.latency_max_ns / 1e3);
   std::printf("servo_shaping_ms %.1f (latency to full force = latency + shaping)\n",
               cfg.smoothing_ms);
+  std::printf("servo_qp_weights %s\n", spec_weights ? "spec" : "accurate");
   std::printf("servo_qp_force_residual_max_n %.3f\n", s.qp_force_residual_max_n);
   std::printf("servo_minor_page_faults_during_run %ld\n", faults1 - faults0);
 }
@@ -179,10 +182,14 @@ void bench_servo(double seconds) {
 
 int main(int argc, char **argv) {
   double seconds = 10;
-  for (int i = 1; i + 1 < argc; ++i)
+  bool spec_weights = false;
+  for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--seconds") == 0) seconds = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--qp-weights") == 0)
+      spec_weights = std::strcmp(argv[i + 1], "spec") == 0;
+  }
   bench_qp();
   bench_pose();
-  bench_servo(seconds);
+  bench_servo(seconds, spec_weights);
   return 0;
 }

@@ -1,4 +1,5 @@
-// Wire protocol and frame presets against the SPEC byte layout and constants.
+// Wire protocol and frame presets against the byte layout and constants of
+// src/spidar/README.md ("Protocol", "Frame geometry").
 #include "spidar/frame_preset.h"
 #include "spidar/protocol.h"
 
@@ -109,6 +110,24 @@ TEST(Protocol, EncoderFollowsManyWrapsBothWays) {
     for (int i = 0; i < kStrings; ++i)
       ASSERT_EQ(static_cast<int64_t>(e.counts()[i]) - base[i], truth[i]) << "step " << step;
   }
+}
+
+TEST(DaEchoCheck, TakesThisPacketOrThePacketBeforeNothingElse) {
+  DaEchoCheck check;
+  const DaValues a = {1, 2, 3, 4, 5, 6, 7, 8};
+  const DaValues b = {1, 2, 3, 4, 5, 6, 7, 9};
+  const DaValues c = {-1, 2, 3, 4, 5, 6, 7, 8};
+  EXPECT_TRUE(check.answers(a, a));
+  EXPECT_FALSE(check.answers(a, b));  // nothing was sent before
+  check.sent(a);
+  EXPECT_TRUE(check.answers(b, b));
+  EXPECT_TRUE(check.answers(b, a));   // the amp may echo what it last applied
+  EXPECT_FALSE(check.answers(b, c));  // garbage
+  check.sent(b);
+  EXPECT_FALSE(check.answers(c, a));  // two packets back is too old
+  check.reset();
+  EXPECT_FALSE(check.answers(c, b));
+  EXPECT_TRUE(check.answers(c, c));
 }
 
 TEST(FramePreset, G6X3Constants) {
