@@ -59,7 +59,7 @@
 #include <string>
 
 #include "features/feature_tracker.h"
-#include "gsthapticwarn.h"
+#include <gst/haptic/hapticwarn-private.h>
 #include "motion/frame_clock.h"
 #include "pose/model_file.h"
 #include "region/region_selector.h"
@@ -274,7 +274,7 @@ static cv::Mat luma_of(GstFeatureTrack *self, GstVideoFrame *frame) {
 }
 
 /* What the user should hear about this frame's region and tracks, once per
- * cause (gsthapticwarn.h). */
+ * cause (gst/haptic/hapticwarn-private.h). */
 static void warn_about_region(GstFeatureTrack *self, const haptic::FrameRegion &region,
                               size_t n_tracks) {
   FeatureTrackState *st = self->state;

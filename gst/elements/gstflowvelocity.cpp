@@ -21,7 +21,7 @@
 
 #include <gst/haptic/hapticmeta.h>
 
-#include "gsthapticwarn.h"
+#include <gst/haptic/hapticwarn-private.h>
 #include "motion/flow_velocity.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_flow_velocity_debug);

@@ -34,6 +34,7 @@
 #include "gstgaincontrol.h"
 
 #include <gst/haptic/hapticmeta.h>
+#include <gst/haptic/hapticwarn-private.h>
 
 #include <cmath>
 
@@ -54,7 +55,7 @@ struct _GstGainControl {
   GstBaseTransform parent;
   haptic::GainSettings settings;      /* under the object lock */
   haptic::GainController *controller; /* streaming thread */
-  gboolean warned_no_motion;
+  GstHapticWarnOnce warn_no_motion;   /* GObject memory is zeroed: armed */
 };
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -136,13 +137,10 @@ static GstFlowReturn gst_gain_control_transform_ip(GstBaseTransform *trans, GstB
 
   const GstHapticMotionMeta *motion = gst_buffer_get_haptic_motion_meta(buf);
   if (!motion) {
-    if (!self->warned_no_motion) {
-      self->warned_no_motion = TRUE;
-      GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                          ("No motion on the video: put flowvelocity or posit-pose before "
-                           "gaincontrol."),
-                          ("buffer without GstHapticMotionMeta"));
-    }
+    GST_HAPTIC_WARN_ONCE(self->warn_no_motion, self, STREAM, FAILED,
+                         ("No motion on the video: put flowvelocity or posit-pose before "
+                          "gaincontrol."),
+                         ("buffer without GstHapticMotionMeta"));
     return GST_FLOW_OK;
   }
 
@@ -183,7 +181,7 @@ static gboolean gst_gain_control_sink_event(GstBaseTransform *trans, GstEvent *e
 static gboolean gst_gain_control_start(GstBaseTransform *trans) {
   GstGainControl *self = GST_GAIN_CONTROL(trans);
   self->controller->reset();
-  self->warned_no_motion = FALSE;
+  self->warn_no_motion.arm();
   return TRUE;
 }
 
@@ -252,6 +250,6 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
 static void gst_gain_control_init(GstGainControl *self) {
   self->settings = haptic::GainSettings{};
   self->controller = new haptic::GainController();
-  self->warned_no_motion = FALSE;
+  self->warn_no_motion.arm();
   gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
 }

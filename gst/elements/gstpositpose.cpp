@@ -59,7 +59,7 @@
 #include <memory>
 #include <string>
 
-#include "gsthapticwarn.h"
+#include <gst/haptic/hapticwarn-private.h>
 #include "motion/frame_clock.h"
 #include "pose/euler.h"
 #include "pose/pose_estimator.h"

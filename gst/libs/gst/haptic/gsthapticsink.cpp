@@ -12,7 +12,7 @@
 #include <string>
 
 /* The elements' one warn-once latch (header-only, not installed). */
-#include "../../../elements/gsthapticwarn.h"
+#include "hapticwarn-private.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_haptic_sink_debug);
 #define GST_CAT_DEFAULT gst_haptic_sink_debug

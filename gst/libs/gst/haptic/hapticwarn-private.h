@@ -1,3 +1,4 @@
+/* Not installed: shared by the library and the plugin of this tree only. */
 /* One warning per cause until the stream starts anew: the elements' way of
  * saying "this is wrong with your pipeline or your video" without posting
  * it on every frame. Re-arm on start, flush and caps change (or when the
