@@ -24,19 +24,19 @@ if [[ ${1:-} == --sanitize ]]; then
   # Plugins are loaded in the test process (the registry scanner is not
   # instrumented); gst-launch-1.0 loads the instrumented plugin too.
   export GST_REGISTRY_FORK=no
-  export ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:abort_on_error=1
+  # Leaks GLib and GStreamer make by design at start-up are suppressed by
+  # name in tests/lsan.supp, which needs whole allocation stacks: GLib is
+  # built without frame pointers, so the fast unwinder stops at g_malloc.
+  export ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:abort_on_error=1:fast_unwind_on_malloc=0
+  export LSAN_OPTIONS=suppressions=$root/tests/lsan.supp
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   extra=(--no-suite fuzz --no-suite report)
-  # Scanning the plugins into a new registry leaks in GLib/GStreamer (the
-  # scan runs in-process here): build the registry once with leak checks off,
-  # so that every test after it checks our code.
-  rm -f "$builddir/tests/registry.bin"
-  ASAN_OPTIONS=detect_leaks=0:verify_asan_link_order=0 \
-    meson test -C "$builddir" --no-rebuild gst-meta >/dev/null || true
 fi
 echo "==> meson test in $builddir/"
 status=0
 meson test -C "$builddir" --print-errorlogs --num-processes 2 "${extra[@]}" "$@" || status=$?
+# The last line is "N passed, N failed"; skipped tests, if any, on the line
+# before it.
 python3 - "$root/$builddir/meson-logs/testlog.json" <<'PY'
 import json, sys
 passed = failed = skipped = 0
@@ -45,6 +45,8 @@ for line in open(sys.argv[1]):
     if r in ("OK", "EXPECTEDFAIL"): passed += 1
     elif r == "SKIP": skipped += 1
     else: failed += 1
-print(f"tests: {passed} passed, {failed} failed, {skipped} skipped")
+if skipped:
+    print(f"{skipped} skipped")
+print(f"{passed} passed, {failed} failed")
 PY
 exit $status

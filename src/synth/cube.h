@@ -1,4 +1,4 @@
-// The 6DOF sample scene (issue 5, thesis Fig. 22): a textured cube moving and
+// The 6DOF sample scene (thesis Fig. 22): a textured cube moving and
 // turning in front of a pinhole camera, with its exact pose per frame and the
 // model file (3D points and where they are in frame 0) that posit-pose reads.
 //
@@ -22,8 +22,8 @@
 
 namespace haptic::synth {
 
-// What posit-pose reads (issue 5): model points in the object frame (metres),
-// the same points in frame 0 (px), and the camera.
+// What posit-pose reads (src/pose/model_file.h): model points in the object
+// frame (metres), the same points in frame 0 (px), and the camera.
 struct CubeModelFile {
   std::vector<cv::Point3d> model_points_m;
   std::vector<cv::Point2d> image_points_px;

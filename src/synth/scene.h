@@ -1,5 +1,5 @@
-// Synthetic scenes with exact ground truth, for the tests, the demo and the
-// benchmarks (issues 2, 4, 5, 6).
+// Synthetic scenes with exact ground truth, for the tests, the demo
+// (hapticgen) and the benchmarks (tests/bench).
 //
 // Every frame is rendered from closed-form motion by sampling precomputed
 // periodic textures bilinearly at sub-pixel positions, so the true image motion
@@ -9,8 +9,8 @@
 // that is what `truth()` and `velocity_at()` report (not the instantaneous
 // derivative, which differs for rotation, zoom and bounces).
 //
-// Conventions (SPEC): image x right, y down, px, pixel (x, y) has its centre at
-// (x, y); times in ns; velocities in px/s.
+// Conventions (src/README.md, Conventions): image x right, y down, px, pixel
+// (x, y) has its centre at (x, y); times in ns; velocities in px/s.
 #pragma once
 
 #include <cstdint>
@@ -29,7 +29,7 @@ enum class SceneKind {
   Objects,  // textured rectangles over a static textured background, bouncing off the edges
   Rotate,   // the plane rotates (and optionally scales) about the image centre
   Zoom,     // the plane scales (and optionally rotates) about the image centre
-  Cube,     // a textured cube seen by a pinhole camera (6DOF, issue 5)
+  Cube,     // a textured cube seen by a pinhole camera (6DOF, thesis 3.3)
 };
 
 struct MovingObject {

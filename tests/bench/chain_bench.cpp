@@ -4,9 +4,13 @@
 //   chain      the same pipeline with featuretrack ! flowvelocity
 //   ours       FeatureTracker + FlowVelocity on the decoded frames, 1 thread
 //   naive      goodFeaturesToTrack + calcOpticalFlowPyrLK, detecting every
-//              frame with fresh buffers (what the brief measured at ~9/20 ms)
+//              frame with fresh buffers
 // ms/frame are medians of repeats; minor page faults per frame from getrusage,
-// under glibc's default allocator (no mallopt here).
+// under glibc's default allocator (no mallopt here). The steady state is the
+// second half of a run twice as long, measured inside that run
+// (tests/bench/pipeline_run.h): without each pipeline's start-up (plugin,
+// first-frame buffers) spread over its frames. The plugin is the one of the
+// build this executable is in, in a registry of its own.
 //
 // usage: bench-chain HAPTICGEN [--frames N] [--repeats R]
 #include <gst/app/gstappsink.h>
@@ -52,10 +56,18 @@ Sample median(std::vector<Sample> v) {
   return m;
 }
 
-// Runs a gst-launch description to EOS; returns wall ms and faults per frame.
-Sample run_pipeline(const std::string &desc, int frames) {
+// Runs a gst-launch description to EOS; returns wall ms and faults per frame
+// of the whole run.
+Sample run_pipeline(const std::string &desc) {
   const bench::PipelineRun r = bench::run_to_eos(desc, "bench-chain");
-  return {r.wall_ms / frames, static_cast<double>(r.minor_faults) / frames};
+  return {r.wall_ms / r.frames, static_cast<double>(r.minor_faults) / r.frames};
+}
+
+// The same per frame of the frames after the first `skip`, in one run.
+Sample run_pipeline_after(const std::string &desc, int skip) {
+  const bench::PipelineRun r = bench::run_to_eos(desc, "bench-chain", skip);
+  return {r.ms_after_mark / r.frames_after_mark,
+          static_cast<double>(r.faults_after_mark) / r.frames_after_mark};
 }
 
 std::vector<cv::Mat> decode_gray(const std::string &file) {
@@ -137,11 +149,14 @@ Sample run_naive(const std::vector<cv::Mat> &frames) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  bench::use_build_plugins("bench-chain");
   gst_init(&argc, &argv);
   if (argc < 2) {
     std::fprintf(stderr, "usage: %s HAPTICGEN [--frames N] [--repeats R]\n", argv[0]);
     return 2;
   }
+  bench::require_element("bench-chain", "featuretrack");
+  bench::require_element("bench-chain", "flowvelocity");
   const std::string gen = argv[1];
   int frames = 120, repeats = 5;
   for (int i = 2; i + 1 < argc; i += 2) {
@@ -158,9 +173,7 @@ int main(int argc, char **argv) {
     const std::string cmd = gen + " -q --scene pan --size " + size + " --frames " +
                             std::to_string(frames) + " -o " + file;
     if (std::system(cmd.c_str()) != 0) return 1;
-    // The same scene twice as long: the difference of the two runs is the
-    // steady state, without each pipeline's start-up (plugin, first-frame
-    // buffers) spread over its frames.
+    // The same scene twice as long: its second half is the steady state.
     const std::string file2 = dir + "/pan2-" + size + ".webm";
     const std::string cmd2 = gen + " -q --scene pan --size " + size + " --frames " +
                              std::to_string(2 * frames) + " -o " + file2;
@@ -171,22 +184,17 @@ int main(int argc, char **argv) {
     std::vector<Sample> dec, chain, dec2, chain2, ours, naive;
     const std::vector<cv::Mat> gray = decode_gray(file);
     for (int r = 0; r < repeats; ++r) {
-      dec.push_back(run_pipeline(src + "fakesink sync=false", frames));
-      chain.push_back(run_pipeline(src + chain_tail, frames));
-      dec2.push_back(run_pipeline(src2 + "fakesink sync=false", 2 * frames));
-      chain2.push_back(run_pipeline(src2 + chain_tail, 2 * frames));
+      dec.push_back(run_pipeline(src + "fakesink sync=false"));
+      chain.push_back(run_pipeline(src + chain_tail));
+      dec2.push_back(run_pipeline_after(src2 + "fakesink sync=false", frames));
+      chain2.push_back(run_pipeline_after(src2 + chain_tail, frames));
       cv::setNumThreads(1);
       ours.push_back(run_ours(gray));
       naive.push_back(run_naive(gray));
       cv::setNumThreads(-1);
     }
     const Sample d = median(dec), c = median(chain), o = median(ours), nv = median(naive);
-    // Per frame of the second half: (2N·x2 − N·x1) / N.
-    auto steady = [&](const Sample &one, const Sample &two) {
-      return Sample{2 * two.ms_per_frame - one.ms_per_frame,
-                    2 * two.faults_per_frame - one.faults_per_frame};
-    };
-    const Sample ds = steady(d, median(dec2)), cs = steady(c, median(chain2));
+    const Sample ds = median(dec2), cs = median(chain2);
     std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "decode only (pipeline)", d.ms_per_frame,
                 d.faults_per_frame, "1.00");
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "decode + featuretrack ! flowvelocity",

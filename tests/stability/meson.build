@@ -1,5 +1,15 @@
-# tests/stability: the catalogue of stiff and extreme cases and bad input
-# (issue 7), one test per case, each named for its case, grouped by room.
+# tests/stability: the catalogue of stiff and extreme cases and bad input,
+# one test per case, each named for its case. The cases are grouped in four
+# rooms, one executable each (two for the device):
+#   video      frame sizes, strides and formats, caps changes, time stamps,
+#              seeks and scene content, through the 2DOF chain (video_test.cpp)
+#   numbers    velocities from 0 to 1e9 px/s, Δt of 1 ns, extreme fmax and
+#              alpha, degenerate POSIT point sets, gimbal lock (numbers_test.cpp)
+#   device     the 1 kHz servo against a misbehaving simulated SPIDAR-G, the
+#              tension QP at its limits (device_test.cpp); short IN packets
+#              over USB (device_usb_test.cpp)
+#   bad input  caps that are not video, broken video and model files, bad
+#              hapticplay arguments (bad_input_test.cpp)
 # meson test -C build --suite stability
 stability_gst_deps = [gst_dep, gstvideo_dep, dependency('gstreamer-app-1.0'), gstcheck_dep,
                       hapticmeta_dep, haptic_synth_dep, dependency('gtest', main : false)]

@@ -1,7 +1,7 @@
-// Stability catalogue, numbers room (issue 7): velocities from 0 to 1e9 px/s,
-// a Δt of 1 ns, fmax 0, alpha 0 and 1e6, the running Vmax after a reset,
-// POSIT on degenerate point sets, rotations at gimbal lock and near
-// identity. The laws are driven through the elements (flowvelocity !
+// Stability catalogue, numbers room (tests/stability/meson.build lists the
+// rooms): velocities from 0 to 1e9 px/s, a Δt of 1 ns, fmax 0, alpha 0 and
+// 1e6, the running Vmax after a reset, POSIT on degenerate point sets,
+// rotations at gimbal lock and near identity. The laws are driven through the elements (flowvelocity !
 // gaincontrol, tracks metas in, force metas out) and directly in src/; every
 // value must be finite and every force within fmax.
 #include <gst/video/video.h>

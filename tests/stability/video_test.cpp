@@ -1,6 +1,6 @@
-// Stability catalogue, video room (issue 7): frame sizes, strides and
-// formats, caps changes, time stamps, seeks and scene content that break
-// naive motion estimation. Each case runs the 2DOF chain
+// Stability catalogue, video room (tests/stability/meson.build lists the
+// rooms): frame sizes, strides and formats, caps changes, time stamps, seeks
+// and scene content that break naive motion estimation. Each case runs the 2DOF chain
 // featuretrack ! flowvelocity ! gaincontrol under GstHarness (the seek case
 // a real pipeline on a generated file) and checks what the user feels:
 // finite metas, |F| ≤ fmax, the right force where there is motion to feel,

@@ -1,6 +1,6 @@
 // Section 4: the gain laws as the element renders them (thesis Fig. 12).
 // Buffers carrying a GstHapticMotionMeta of known image velocity go through
-// a real gaincontrol (GstHarness, the plugin from GST_PLUGIN_PATH); the force
+// a real gaincontrol (GstHarness, the plugin of this build); the force
 // is read back from its GstHapticForceMeta. Nothing here evaluates a formula.
 //   arctan, α = 0.001, 0.01, 0.1 s/px: a sweep of vx from −600 to 600 px/s;
 //   linear: one buffer at 600 px/s first, so Vmax(T) = 600 px/s (eq. (5)),
@@ -31,8 +31,8 @@ class GainElement {
   GainElement(const char *method, double alpha) : h_(gst_harness_new("gaincontrol")) {
     if (!h_ || !h_->element) {
       std::fprintf(stderr,
-                   "bench-report: no gaincontrol element (GST_PLUGIN_PATH must name the "
-                   "build's gst/elements)\n");
+                   "bench-report: the gaincontrol element cannot be made (is the build's "
+                   "gst/elements/libgsthaptic.so built?)\n");
       std::exit(1);
     }
     gst_util_set_object_arg(G_OBJECT(h_->element), "method", method);

@@ -1,21 +1,25 @@
-// bench-report: the measurements behind report/REPORT.md (issue 6). Prints
-// CSV files into an output directory; tests/bench/report/report.sh runs the
-// sections, draws the plots with gnuplot and writes the report.
+// bench-report: the measurements behind report/REPORT.md, error against run
+// time for every choice the elements offer. Prints CSV files into an output
+// directory; tests/bench/report/report.sh runs the sections, draws the plots
+// with gnuplot and writes the report.
 //
 //   bench-report motion|pose|chain|gain|all --out DIR [--quick]
 //                [--hapticgen PATH] [--media DIR]
 //
-// chain needs the plugin on GST_PLUGIN_PATH and hapticgen; gain needs the
-// plugin. --quick: smaller grids and fewer frames (CI keeps it working).
+// chain and gain use the plugin of the build this executable is in (in a
+// registry of its own); chain needs hapticgen. --quick: smaller grids and
+// fewer frames (CI keeps it working).
 #include <gst/gst.h>
 
 #include <cstdio>
 #include <cstring>
 #include <string>
 
+#include "../pipeline_run.h"
 #include "report_util.h"
 
 int main(int argc, char **argv) {
+  bench::use_build_plugins("bench-report");
   gst_init(&argc, &argv);
   report::Options o;
   std::string section;
@@ -45,6 +49,11 @@ int main(int argc, char **argv) {
   if (o.media_dir.empty()) o.media_dir = o.out_dir + "/media";
   g_mkdir_with_parents(o.out_dir.c_str(), 0755);
   const bool all = section == "all";
+  if (all || section == "gain") bench::require_element("bench-report", "gaincontrol");
+  if (all || section == "chain")
+    for (const char *e :
+         {"featuretrack", "flowvelocity", "posit-pose", "gaincontrol", "spidarsink"})
+      bench::require_element("bench-report", e);
   int rc = 0;
   if (all || section == "gain") rc |= report::run_gain(o);
   if (all || section == "pose") rc |= report::run_pose(o);

@@ -1,5 +1,5 @@
 # tests/bench/report: error against run time for every choice the elements
-# offer, and the whole chain (issue 6). tests/bench/report/report.sh builds,
+# offer, and the whole chain. tests/bench/report/report.sh builds,
 # runs bench-report, draws the plots (gnuplot) and writes report/REPORT.md.
 bench_report = executable('bench-report',
   'main.cpp', 'motion.cpp', 'pose.cpp', 'chain.cpp', 'gain.cpp',

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Error against run time (issue 6): measures every estimator and the whole
+# Error against run time: measures every estimator and the whole
 # chain on generated scenes with ground truth and writes DIR/REPORT.md with
 # tables, the CSV files beside it and PNG plots (gnuplot).
 #   tests/bench/report/report.sh [--quick] [--out DIR] [--build-dir B] [--no-build]
@@ -45,11 +45,9 @@ for t in "${targets[@]}"; do
   [[ -e $build/$t ]] || { echo "report.sh: $build/$t is missing (build it, or drop --no-build)" >&2; exit 1; }
 done
 
-# The plugin from this build, the system's for decoding; a registry of our own.
-sysplugins=$(pkg-config --variable=pluginsdir gstreamer-1.0 2>/dev/null || echo /usr/lib/x86_64-linux-gnu/gstreamer-1.0)
-export GST_PLUGIN_PATH_1_0="$build/gst/elements:$sysplugins"
-export GST_PLUGIN_SYSTEM_PATH_1_0=""
-export GST_REGISTRY_1_0="$out/registry.bin"
+# bench-report loads the plugin of the build it is in, in a registry of its
+# own (tests/bench/pipeline_run.h): that build is $build.
+export HAPTIC_BUILD_ROOT="$build"
 bench="$build/tests/bench/report/bench-report"
 
 load_start=$(cut -d' ' -f1-3 /proc/loadavg)

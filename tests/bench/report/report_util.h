@@ -1,6 +1,6 @@
 // Shared by the report's sections: order statistics, timing spreads and CSV
 // output. Every timing in the report is the median of repeated runs with the
-// minimum and maximum beside it (issue 6's rules).
+// minimum and maximum beside it.
 #pragma once
 
 #include <algorithm>

@@ -1,6 +1,7 @@
-// bench-soak: the 2DOF pipeline looped on a generated file for a long time
-// (issue 7), with memory and servo stats sampled: no growth, no overruns
-// beyond the budget.
+// bench-soak: the 2DOF pipeline looped on a generated file for a long time,
+// with memory and servo stats sampled: no growth, no overruns beyond the
+// budget. The plugin is the one of the build this executable is in, in a
+// registry of its own (tests/bench/pipeline_run.h).
 //
 //   filesrc ! decodebin ! featuretrack ! flowvelocity ! gaincontrol
 //       ! spidarsink device=sim (sync=true: the servo and the video in real time)
@@ -26,6 +27,8 @@
 #include <cstdlib>
 #include <string>
 #include <vector>
+
+#include "../pipeline_run.h"
 
 namespace {
 
@@ -189,9 +192,12 @@ Options parse(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  bench::use_build_plugins("bench-soak");
   gst_init(&argc, &argv);
   Soak s;
   s.opt = parse(argc, argv);
+  for (const char *e : {"featuretrack", "flowvelocity", "gaincontrol", "spidarsink"})
+    bench::require_element("bench-soak", e);
 
   // A 10 s pan at 640x480, 30 fps.
   char dir_tmpl[] = "/tmp/bench-soak-XXXXXX";
