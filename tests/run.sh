@@ -24,13 +24,19 @@ if [[ ${1:-} == --sanitize ]]; then
   # Plugins are loaded in the test process (the registry scanner is not
   # instrumented); gst-launch-1.0 loads the instrumented plugin too.
   export GST_REGISTRY_FORK=no
-  # Leaks GLib and GStreamer make by design at start-up are suppressed by
-  # name in tests/lsan.supp, which needs whole allocation stacks: GLib is
-  # built without frame pointers, so the fast unwinder stops at g_malloc.
-  export ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:abort_on_error=1:fast_unwind_on_malloc=0
+  # The one leak GLib makes by design at start-up is suppressed by name in
+  # tests/lsan.supp, which needs allocation stacks through GLib: it is built
+  # without frame pointers, so the fast unwinder stops at g_malloc. Ten
+  # frames reach the suppression and our code; the slow unwinder's cost
+  # grows with the depth (the default is thirty). G_SLICE=always-malloc:
+  # GstBuffer, GstEvent, GstCaps and the like come from GSlice, whose slabs
+  # would hide their leaks.
+  export ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:abort_on_error=1:fast_unwind_on_malloc=0:malloc_context_size=10
   export LSAN_OPTIONS=suppressions=$root/tests/lsan.supp
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  extra=(--no-suite fuzz --no-suite report)
+  export G_SLICE=always-malloc
+  # An instrumented build runs two to three times slower.
+  extra=(--no-suite fuzz --no-suite report --timeout-multiplier 3)
 fi
 echo "==> meson test in $builddir/"
 status=0
