@@ -83,6 +83,7 @@ struct Element {
   explicit Element(const std::string &model, const char *props = nullptr) {
     element = gst_element_factory_make("posit-pose", nullptr);
     EXPECT_NE(element, nullptr);
+    gst_object_ref_sink(element);  // the harness takes a reference of its own
     g_object_set(element, "model-file", model.c_str(), nullptr);
     if (props) apply(props);
     bus = gst_bus_new();
@@ -93,7 +94,10 @@ struct Element {
                                  "framerate=30/1");
   }
   ~Element() {
+    // Messages nobody popped hold the element, which holds the bus.
+    gst_bus_set_flushing(bus, TRUE);
     gst_harness_teardown(h);
+    gst_object_unref(element);
     gst_object_unref(bus);
   }
   // "name=value name=value", values as gst-launch would take them.
@@ -162,6 +166,7 @@ std::string start_error(const std::string &model) {
   }
   EXPECT_EQ(r == GST_STATE_CHANGE_FAILURE, !text.empty()) << text;
   gst_element_set_state(e, GST_STATE_NULL);
+  gst_bus_set_flushing(bus, TRUE);  // the state messages hold the element
   gst_object_unref(bus);
   gst_object_unref(e);
   return text;

@@ -116,6 +116,8 @@ struct Chain {
     gst_harness_set_src_caps_str(h, caps.c_str());
   }
   ~Chain() {
+    // Messages nobody popped hold the elements, which hold the bus.
+    gst_bus_set_flushing(bus, TRUE);
     gst_harness_teardown(h);
     gst_object_unref(bus);
   }
