@@ -40,10 +40,14 @@ test('stability-bad-input', stability_bad_input, args : [hapticgen, hapticplay],
 
 # Short IN packets need a USB transfer: the libusb transport against a
 # umockdev-emulated SH4 amp, under umockdev-wrapper (as tests/unit/spidar).
+# GLib's slice allocator as usual (G_SLICE empty) even where tests/run.sh
+# --sanitize asks for always-malloc: the emulation is GLib's and our code
+# here makes no GLib objects, and a whole ASan stack per slice would slow
+# the 1 kHz servo below its rate.
 if umockdev_dep.found() and find_program('umockdev-wrapper', required : false).found()
   stability_device_usb = executable('stability-device-usb', 'device_usb_test.cpp',
     include_directories : tests_common_inc,
     dependencies : [haptic_spidar_dep, gtest_dep, umockdev_dep])
   test('stability-device-usb', find_program('umockdev-wrapper'), args : [stability_device_usb],
-    env : test_env, suite : 'stability', timeout : 60, is_parallel : false)
+    env : {'G_SLICE' : ''}, suite : 'stability', timeout : 60, is_parallel : false)
 endif

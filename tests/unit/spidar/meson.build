@@ -17,6 +17,7 @@ if umockdev_dep.found() and umockdev_wrapper.found()
   spidar_usb_test = executable('unit-spidar-usb_transport', 'usb_transport_test.cpp',
     include_directories : tests_common_inc,
     dependencies : [haptic_spidar_dep, gtest_dep, umockdev_dep])
+  # G_SLICE empty: see tests/stability/meson.build, stability-device-usb.
   test('unit-spidar-usb_transport', umockdev_wrapper, args : [spidar_usb_test],
-    env : test_env, timeout : 120, suite : ['unit', 'spidar'], is_parallel : false)
+    env : {'G_SLICE' : ''}, timeout : 120, suite : ['unit', 'spidar'], is_parallel : false)
 endif
