@@ -28,6 +28,10 @@ if not opencv_dep.found()
 endif
 libusb_dep = dependency('libusb-1.0', version : '>= 1.0.22')
 threads_dep = dependency('threads')
+# The model file reader (src/pose/model_file.cpp): JSON, and YAML through
+# libyaml's event parser; both terminate on any input.
+nlohmann_json_dep = dependency('nlohmann_json', version : '>= 3.11')
+yaml_dep = dependency('yaml-0.1', version : '>= 0.2')
 gst_dep = dependency('gstreamer-1.0', version : '>= 1.22')
 gstbase_dep = dependency('gstreamer-base-1.0', version : '>= 1.22')
 gstvideo_dep = dependency('gstreamer-video-1.0', version : '>= 1.22')

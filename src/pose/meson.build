@@ -11,10 +11,12 @@ haptic_pose = static_library('hapticpose',
     'pose_velocity.cpp',
   ),
   include_directories : core_inc,
-  dependencies : [opencv_dep, haptic_geometry_dep, threads_dep],
+  # nlohmann/json and libyaml read the model file (model_file.cpp); they
+  # stay inside this library, its users see only OpenCV types.
+  dependencies : [opencv_dep, haptic_geometry_dep, nlohmann_json_dep, yaml_dep],
   pic : true)
 
 haptic_pose_dep = declare_dependency(
   link_with : haptic_pose,
   include_directories : core_inc,
-  dependencies : [opencv_dep, haptic_geometry_dep, threads_dep])
+  dependencies : [opencv_dep, haptic_geometry_dep])

@@ -11,9 +11,9 @@
 
 namespace haptic::pose {
 
-// What the model file holds (issue 5): row i of image_points is row i of
-// model_points seen in the first frame; a featuretrack with this file tracks
-// exactly those points, with track id = row.
+// What the model file holds: row i of image_points is row i of model_points
+// seen in the first frame; a featuretrack with this file tracks exactly those
+// points, with track id = row.
 struct ModelFile {
   std::vector<cv::Point3d> model_points_m;   // object frame, metres
   std::vector<cv::Point2d> image_points_px;  // first frame, px
@@ -22,17 +22,31 @@ struct ModelFile {
   std::optional<cv::Size> image_size_px;  // the image the values above refer to
 };
 
-// Reads an OpenCV FileStorage file (YAML, JSON or XML, told apart by content):
-//   model_points     N×3 matrix, metres (an opencv-matrix, or a sequence of
-//                    N sequences [x, y, z]); N ≥ 4, all finite;
+// Reads a model file, YAML or JSON (told apart by content: JSON starts with
+// "{"), with the fields
+//   model_points     N×3 matrix, metres: an opencv-matrix (rows, cols, dt,
+//                    data) or a sequence of N rows [x, y, z]; N ≥ 4, finite;
 //   image_points     N×2 matrix, px, the same N rows; all finite;
 //   focal_length     optional, px: one number f (fx = fy = f) or [fx, fy], > 0;
 //   principal_point  optional, px: [cx, cy];
-//   image_size       optional, px: [width, height], > 0.
-// Returns false with *error a sentence that names the file and the field
-// ("model_points: row 2 has 2 values, expected 3 (x, y, z in metres)").
+//   image_size       optional, px: [width, height], whole numbers ≥ 1.
+// YAML as cv::FileStorage writes it ("%YAML:1.0" first line, !!opencv-matrix)
+// reads, as does plain YAML without the header; JSON may hold the comments
+// cv::FileStorage writes. XML is refused with a sentence naming the formats.
+// Returns false with *out empty and *error a sentence that names the file,
+// the field and the place in it ("cube.yml: model_points: row 2 has 2 values,
+// expected 3 (x, y, z in metres)").
 // Also refused: model points that are all coincident or collinear (no pose
-// can be found from them). Coplanar points are accepted (see the fallbacks).
+// can be found from them). Coplanar points are accepted (see the fallbacks
+// in pose_estimator.h).
+//
+// Why this reader cannot hang: it parses on the calling thread with libyaml's
+// event parser or nlohmann/json's SAX parser, each a single forward pass over
+// the bytes that stops at the first error, and builds the document from their
+// events with bounded nesting (32 levels), a bounded count of values and a
+// bounded file size (read in chunks, so /dev/zero too is refused); the field
+// reader then walks that finite tree once. tests/fuzz runs it under
+// libFuzzer, where every input finishes in milliseconds.
 bool read_model_file(const std::string &path, ModelFile *out, std::string *error);
 
 }  // namespace haptic::pose

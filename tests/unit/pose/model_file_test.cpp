@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "cube_points.h"
@@ -85,6 +87,7 @@ TEST(ModelFile, MalformedFilesNameTheField) {
 
   e = error_of("garbage.yml", "%YAML:1.0\nmodel_points: [[0, 0\n  image: {{{\n");
   EXPECT_FALSE(e.empty());
+  EXPECT_TRUE(has(e, "is not valid YAML (line 3")) << e;  // the header keeps line numbers
 
   e = error_of("nomodel.yml", "image_points: [[1, 2]]\n");
   EXPECT_TRUE(has(e, "model_points: missing")) << e;
@@ -96,6 +99,13 @@ TEST(ModelFile, MalformedFilesNameTheField) {
                "model_points: [[0, 0], [1, 0], [0, 1], [0, 0]]\n"
                "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
   EXPECT_TRUE(has(e, "model_points: row 0 has 2 values, expected 3")) << e;
+  e = error_of("row2.yml",
+               "model_points: [[0, 0, 0], [1, 0, 0], [0, 1], [0, 0, 1]]\n"
+               "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n");
+  EXPECT_TRUE(has(e,
+                  "pose_model_row2.yml: model_points: row 2 has 2 values, expected 3 (x, y, z "
+                  "in metres)"))
+      << e;
 
   e = error_of("text.yml",
                "model_points: [[0, 0, a], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
@@ -186,4 +196,162 @@ TEST(ModelFile, IntrinsicsDefaultsAndScaling) {
   EXPECT_EQ(k(0, 0), 288.0);
   EXPECT_EQ(k(1, 2), 119.5);
   EXPECT_EQ(k(2, 2), 1.0);
+}
+
+namespace {
+
+std::string slurp(const std::string &path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+// What cv::FileStorage writes and users write by hand, in its several forms.
+TEST(ModelFile, OpenCvMatricesInYamlAndJsonRead) {
+  const std::string image = "image_points: [[320, 240], [380, 240], [320, 300], [330, 250]]\n";
+  // As cv::FileStorage writes it: header, "---", tag, dt, data over lines, "576.".
+  EXPECT_EQ(error_of("cv.yml",
+                     "%YAML:1.0\n---\n# a comment\nmodel_points: !!opencv-matrix\n   rows: 4\n"
+                     "   cols: 3\n   dt: d\n   data: [ 0., 0., 0., 1.0000000000000001e-01, 0.,\n"
+                     "       0., 0., 1.0e-01, 0., 0., 0., 1.e-01 ]\n" +
+                         image + "focal_length: 576.\n"),
+            "");
+  ModelFile f;
+  std::string error;
+  ASSERT_TRUE(read_model_file(::testing::TempDir() + "pose_model_cv.yml", &f, &error)) << error;
+  EXPECT_EQ(f.model_points_m[1], cv::Point3d(0.1, 0, 0));
+  EXPECT_EQ((*f.focal_length_px)[0], 576.0);
+  // The standard YAML directive, a byte-order mark, no tag (OpenCV needs none).
+  EXPECT_EQ(error_of("std.yml",
+                     "\xEF\xBB\xBF%YAML 1.1\n---\nmodel_points:\n  rows: 4\n  cols: 3\n  dt: d\n"
+                     "  data: [0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1]\n" +
+                         image),
+            "");
+  // N×1 with 3 channels (a vector of cv::Point3d) is N×3.
+  EXPECT_EQ(error_of("3d.yml",
+                     "model_points: !!opencv-matrix\n  rows: 4\n  cols: 1\n  dt: \"3d\"\n"
+                     "  data: [0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1]\n" +
+                         image),
+            "");
+  // Element types as OpenCV stores them: float rounds to float, int to whole.
+  EXPECT_EQ(error_of("f.yml",
+                     "model_points: !!opencv-matrix\n  rows: 4\n  cols: 3\n  dt: f\n"
+                     "  data: [0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1]\n"
+                     "image_points: !!opencv-matrix\n  rows: 4\n  cols: 2\n  dt: i\n"
+                     "  data: [320.4, 240, 380, 240, 320, 300, 330, 249.6]\n"),
+            "");
+  ASSERT_TRUE(read_model_file(::testing::TempDir() + "pose_model_f.yml", &f, &error)) << error;
+  EXPECT_EQ(f.model_points_m[1].x, double(0.1f));
+  EXPECT_EQ(f.image_points_px[0].x, 320.0);
+  EXPECT_EQ(f.image_points_px[3].y, 250.0);
+  // OpenCV's JSON form, with the comment it writes.
+  EXPECT_EQ(
+      error_of("cv.json",
+               "{\n    // a comment\n    \"model_points\": {\n"
+               "        \"type_id\": \"opencv-matrix\", \"rows\": 4, \"cols\": 3,\n"
+               "        \"dt\": \"d\", \"data\": [ 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1 ]\n"
+               "    },\n    \"image_points\": [[320, 240], [380, 240], [320, 300], [330, "
+               "250]],\n    \"image_size\": [ 640, 480 ]\n}\n"),
+      "");
+}
+
+TEST(ModelFile, MalformedMatricesNameWhatIsWrong) {
+  const auto has = [](const std::string &error, const std::string &field) {
+    return error.find(field) != std::string::npos;
+  };
+  const std::string image = "image_points: [[1, 2], [1, 2], [1, 2], [1, 2]]\n";
+  // Found by fuzzing: a huge declared shape is refused before anything is sized by it.
+  std::string e = error_of("huge.yml",
+                           "model_points: !!opencv-matrix\n  rows: 1000000000\n  cols: 3\n"
+                           "  dt: d\n  data: [0]\n" +
+                               image);
+  EXPECT_TRUE(has(e, "model_points: an opencv-matrix needs whole rows (0..100000)")) << e;
+  e = error_of("short.yml",
+               "model_points: !!opencv-matrix\n  rows: 4\n  cols: 3\n  dt: d\n"
+               "  data: [0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0]\n" +
+                   image);
+  EXPECT_TRUE(has(e,
+                  "model_points: data holds 11 numbers, rows × cols × channels = 4 × 3 × 1 "
+                  "needs 12"))
+      << e;
+  e = error_of(
+      "dt.yml",
+      "model_points: !!opencv-matrix\n  rows: 4\n  cols: 3\n  dt: q\n  data: []\n" + image);
+  EXPECT_TRUE(has(e, "model_points: an opencv-matrix needs dt")) << e;
+  e = error_of("datatext.yml",
+               "model_points: !!opencv-matrix\n  rows: 4\n  cols: 3\n  dt: d\n"
+               "  data: [0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, \"1\"]\n" +
+                   image);
+  EXPECT_TRUE(has(e, "model_points: data value 11 is not a number: \"1\"")) << e;
+  e = error_of("nd.yml", "model_points: !!opencv-nd-matrix\n  sizes: [4, 3]\n" + image);
+  EXPECT_TRUE(has(e, "model_points: a map that is not an opencv-matrix")) << e;
+  e = error_of("jsonmap.json",
+               "{\"model_points\": {\"rows\": 4}, \"image_points\": [[1, 2], [1, 2], [1, 2], "
+               "[1, 2]]}");
+  EXPECT_TRUE(has(e, "model_points: an opencv-matrix needs whole rows")) << e;
+}
+
+TEST(ModelFile, DocumentsOutsideTheFormatAreRefusedWithASentence) {
+  const auto has = [](const std::string &error, const std::string &field) {
+    return error.find(field) != std::string::npos;
+  };
+  std::string e =
+      error_of("m.xml", "<?xml version=\"1.0\"?>\n<opencv_storage>\n</opencv_storage>\n");
+  EXPECT_TRUE(has(e, "looks like XML, which is not read: write the model file as YAML or JSON"))
+      << e;
+  e = error_of("bad.json", "{\"model_points\": [[0, 0, 0],\n [1, 0 0]]}");
+  EXPECT_TRUE(has(e, "is not valid JSON (parse error at line 2")) << e;
+  e = error_of("alias.yml", std::string(kModel4) + "focal_length: &f 500\nfx: *f\n");
+  EXPECT_TRUE(has(e, "uses an alias (*f)")) << e;
+  e = error_of("twice.yml", std::string(kModel4) + "model_points: [[0, 0, 0]]\n");
+  EXPECT_TRUE(has(e, "the key \"model_points\" appears twice in the top level (line 3)")) << e;
+  e = error_of("twice.json", "{\"a\": {\"b\": 1, \"b\": 2}}");
+  EXPECT_TRUE(has(e, "the key \"b\" appears twice in a")) << e;
+  e = error_of("docs.yml", std::string("---\n") + kModel4 + "---\n" + kModel4);
+  EXPECT_TRUE(has(e, "holds more than one YAML document (line 4)")) << e;
+  e = error_of("seq.yml", "- 1\n- 2\n");
+  EXPECT_TRUE(has(e, "must be a map with model_points and image_points at the top level")) << e;
+  e = error_of("blank.yml", " \n\t\n");
+  EXPECT_TRUE(has(e, "is empty")) << e;
+  e = error_of("latin1.yml", std::string(kModel4) + "# Ma\xDF in m\n");
+  EXPECT_TRUE(has(e, "is not valid YAML (byte ")) << e;
+  EXPECT_TRUE(has(e, "a model file must be UTF-8 text")) << e;
+  e = error_of("key.yml", std::string(kModel4) + "? [1, 2]\n: 3\n");
+  EXPECT_TRUE(has(e, "has a map key that is not text (line 3)")) << e;
+  // A refusal leaves nothing half-read behind.
+  ModelFile f;
+  ASSERT_FALSE(read_model_file(::testing::TempDir() + "pose_model_c1.yml", &f, &e));
+  EXPECT_TRUE(f.model_points_m.empty());
+  EXPECT_TRUE(f.image_points_px.empty());
+}
+
+// The inputs that made OpenCV 4.6's parser loop forever or crash, and
+// adversarial ones for the tree: each gives a sentence at once.
+TEST(ModelFile, AdversarialInputsEndWithAMessage) {
+  const auto has = [](const std::string &error, const std::string &field) {
+    return error.find(field) != std::string::npos;
+  };
+  const char *root = std::getenv("HAPTIC_SOURCE_ROOT");  // set by tests/meson.build
+  ASSERT_NE(root, nullptr);
+  const std::string corpus = std::string(root) + "/tests/fuzz/corpus/model_file/";
+  for (const char *name :
+       {"hang-opencv-yaml-parser.yml", "crash-52091b6646c558b7c0b74132e02ebc36fe23a6bb",
+        "crash-c1bf396b7dd9f67d84670982b8abbf6e35ec0f50"}) {
+    const std::string text = slurp(corpus + name);
+    ASSERT_FALSE(text.empty()) << name;
+    EXPECT_FALSE(error_of(name, text).empty()) << name;
+  }
+  std::string e = error_of("deep.yml", "model_points: " + std::string(100000, '['));
+  EXPECT_TRUE(has(e, "nests maps and sequences deeper than 32 levels")) << e;
+  e = error_of("deep.json", "{\"model_points\": " + std::string(100000, '[') + "}");
+  EXPECT_TRUE(has(e, "nests maps and sequences deeper than 32 levels")) << e;
+  std::string many = "model_points: [";
+  for (int i = 0; i < (1 << 21); ++i) many += "0,";
+  e = error_of("many.yml", many + "0]\n");
+  EXPECT_TRUE(has(e, "holds more than 2097152 values")) << e;
+  // A file that never ends is refused, not read forever.
+  ModelFile f;
+  EXPECT_FALSE(read_model_file("/dev/zero", &f, &e));
+  EXPECT_TRUE(has(e, "/dev/zero: is larger than 16 MiB")) << e;
 }
