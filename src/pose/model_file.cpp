@@ -1,8 +1,12 @@
 #include "pose/model_file.h"
 
+#include <locale.h>
+
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -24,10 +28,18 @@ using Json = nlohmann::json;
 // about 2 KB of 60 values) and low enough that adversarial input cannot
 // exhaust the stack or the memory.
 constexpr size_t kMaxFileBytes = size_t(16) << 20;
-constexpr size_t kMaxDepth = 32;  // a model file nests 3 levels
-constexpr size_t kMaxValues = size_t(1) << 21;
+constexpr size_t kMaxDepth = 32;                // a model file nests 3 levels
+constexpr size_t kMaxValues = size_t(1) << 20;  // 100000 rows of both take 700000
 
 // --- the document: YAML or JSON text into one JSON tree ----------------------
+
+// At most 24 bytes of s for a message, cut at a UTF-8 character boundary.
+std::string excerpt(const std::string &s) {
+  if (s.size() <= 24) return s;
+  size_t n = 21;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n) + "...";
+}
 
 // Builds the tree from the SAX events nlohmann/json's parser calls (its
 // json_sax interface); the YAML reader below calls the same ones from
@@ -47,7 +59,8 @@ class DocumentBuilder : public nlohmann::json_sax<Json> {
   bool end_array() override { return close(); }
   bool key(string_t &k) override {
     Frame &f = stack_.back();
-    if (f.node->contains(k)) return refuse("the key \"" + k + "\" appears twice in " + where());
+    if (f.node->contains(k))
+      return refuse("the key \"" + excerpt(k) + "\" appears twice in " + where());
     f.key = std::move(k);
     f.has_key = true;
     return true;
@@ -90,19 +103,16 @@ class DocumentBuilder : public nlohmann::json_sax<Json> {
 
   // Places v at the current position: the root, the next element of the
   // open sequence, or the value of the open map's pending key.
-  Json *place(Json v, std::string *label) {
+  Json *place(Json v) {
     if (stack_.empty()) {
       root_ = std::move(v);
       return &root_;
     }
     Frame &f = stack_.back();
-    const std::string prefix = f.label.empty() ? "" : f.label + " ";
     if (f.node->is_array()) {
-      *label = prefix + "row " + std::to_string(f.node->size());
       f.node->push_back(std::move(v));
       return &f.node->back();
     }
-    *label = prefix + f.key;
     f.has_key = false;
     return &((*f.node)[f.key] = std::move(v));
   }
@@ -112,8 +122,7 @@ class DocumentBuilder : public nlohmann::json_sax<Json> {
   }
   bool add(Json v) {
     if (!count_value()) return false;
-    std::string label;
-    place(std::move(v), &label);
+    place(std::move(v));
     return true;
   }
   bool open(Json v) {
@@ -121,8 +130,15 @@ class DocumentBuilder : public nlohmann::json_sax<Json> {
       return refuse("nests maps and sequences deeper than " + std::to_string(kMaxDepth) +
                     " levels");
     if (!count_value()) return false;
+    // The label, made once per map or sequence (not per value) from short
+    // excerpts of the keys, so it stays small whatever the keys are.
     std::string label;
-    Json *node = place(std::move(v), &label);
+    if (!stack_.empty()) {
+      const Frame &f = stack_.back();
+      label = (f.label.empty() ? "" : f.label + " ") +
+              (f.node->is_array() ? "row " + std::to_string(f.node->size()) : excerpt(f.key));
+    }
+    Json *node = place(std::move(v));
     stack_.push_back(Frame{node, std::move(label), std::string(), false});
     return true;
   }
@@ -141,7 +157,7 @@ class DocumentBuilder : public nlohmann::json_sax<Json> {
 // A plain YAML scalar as a number when it is one, as YAML 1.1 and OpenCV's
 // FileStorage write them ("576.", "-5.0e-02", ".Nan", "-.inf").
 bool yaml_number(const std::string &s, Json *out) {
-  std::string lower(s);
+  std::string lower(s.size() <= 5 ? s : std::string());
   std::transform(lower.begin(), lower.end(), lower.begin(),
                  [](unsigned char c) { return char(std::tolower(c)); });
   if (lower == ".nan") {
@@ -154,8 +170,10 @@ bool yaml_number(const std::string &s, Json *out) {
   }
   // std::from_chars: locale-independent, and it takes no leading "+".
   const char *begin = s.data(), *end = s.data() + s.size();
-  if (begin != end && *begin == '+') ++begin;
-  if (begin == end || !(std::isdigit((unsigned char)*begin) || *begin == '-' || *begin == '.'))
+  const bool plus = begin != end && *begin == '+';
+  if (plus) ++begin;
+  if (begin == end ||
+      !(std::isdigit((unsigned char)*begin) || *begin == '.' || (*begin == '-' && !plus)))
     return false;
   const std::string_view allowed = "0123456789+-.eE";
   if (std::any_of(begin, end, [&](char c) { return allowed.find(c) == allowed.npos; }) ||
@@ -173,10 +191,14 @@ bool yaml_number(const std::string &s, Json *out) {
   double d = 0.0;
   const auto r = std::from_chars(begin, end, d);
   if (r.ptr != end) return false;
-  if (r.ec == std::errc::result_out_of_range)  // from_chars leaves d unset
-    d = std::strtod(std::string(begin, end).c_str(), nullptr);
-  else if (r.ec != std::errc())
+  if (r.ec == std::errc::result_out_of_range) {
+    // from_chars leaves d unset; strtod gives ±inf or the underflow, and in
+    // the "C" locale reads "." as the decimal point whatever the process's.
+    static const locale_t c_locale = newlocale(LC_ALL_MASK, "C", locale_t(0));
+    d = strtod_l(std::string(begin, end).c_str(), nullptr, c_locale);
+  } else if (r.ec != std::errc()) {
     return false;
+  }
   *out = d;
   return true;
 }
@@ -226,6 +248,7 @@ bool parse_yaml(std::string text, DocumentBuilder *b) {
       ~Event() { yaml_event_delete(&e); }
     } event;
     if (!yaml_parser_parse(&parser.p, &event.e)) {
+      b->at_line(0);  // the message below has the place
       const yaml_parser_t &p = parser.p;
       const std::string problem = p.problem ? p.problem : "unknown error";
       if (p.error == YAML_READER_ERROR)
@@ -297,12 +320,11 @@ std::string kind(const Json &v) {
   if (v.is_object()) return "a map";
   if (v.is_array()) return "a sequence of " + std::to_string(v.size());
   if (v.is_null()) return "empty";
-  return v.dump(-1, ' ', false, Json::error_handler_t::replace);
+  return excerpt(v.dump(-1, ' ', false, Json::error_handler_t::replace));  // text, true, false
 }
 
 std::string quoted(const Json &v) {
-  std::string s = v.dump(-1, ' ', false, Json::error_handler_t::replace);
-  return s.size() > 24 ? s.substr(0, 21) + "..." : s;
+  return excerpt(v.dump(-1, ' ', false, Json::error_handler_t::replace));
 }
 
 // An opencv-matrix: rows × cols elements of `channels` numbers, row-major.

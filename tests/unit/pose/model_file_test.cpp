@@ -347,11 +347,34 @@ TEST(ModelFile, AdversarialInputsEndWithAMessage) {
   e = error_of("deep.json", "{\"model_points\": " + std::string(100000, '[') + "}");
   EXPECT_TRUE(has(e, "nests maps and sequences deeper than 32 levels")) << e;
   std::string many = "model_points: [";
-  for (int i = 0; i < (1 << 21); ++i) many += "0,";
+  for (int i = 0; i < (1 << 20); ++i) many += "0,";
   e = error_of("many.yml", many + "0]\n");
-  EXPECT_TRUE(has(e, "holds more than 2097152 values")) << e;
+  EXPECT_TRUE(has(e, "holds more than 1048576 values")) << e;
   // A file that never ends is refused, not read forever.
   ModelFile f;
   EXPECT_FALSE(read_model_file("/dev/zero", &f, &e));
   EXPECT_TRUE(has(e, "/dev/zero: is larger than 16 MiB")) << e;
+}
+
+TEST(ModelFile, NumbersReadAsYamlAndOpenCvWriteThem) {
+  const std::string image = "image_points: [[1, 2], [3, 4], [5, 6], [7, 8]]\n";
+  EXPECT_EQ(error_of("numbers.yml",
+                     "model_points: [[.5, 5., -.5e1], [+1, 1e-400, 0], [0, 1E2, 0], [0, 0, 1]]\n" +
+                         image),
+            "");
+  ModelFile f;
+  std::string e;
+  ASSERT_TRUE(read_model_file(::testing::TempDir() + "pose_model_numbers.yml", &f, &e)) << e;
+  EXPECT_EQ(f.model_points_m[0], cv::Point3d(0.5, 5.0, -5.0));
+  EXPECT_EQ(f.model_points_m[1], cv::Point3d(1.0, 0.0, 0.0));
+  EXPECT_EQ(f.model_points_m[2].y, 100.0);
+  e = error_of("big.yml",
+               "model_points: [[0, 0, 0], [1e400, 0, 0], [0, 1, 0], [0, 0, 1]]\n" + image);
+  EXPECT_NE(e.find("model_points: row 1 is not finite"), std::string::npos) << e;
+  for (const char *text : {"+-1", "0x10", "'1'", "\"1\"", "1_0", "1e", "inf", "nan"}) {
+    e = error_of("nan.yml", std::string("model_points: [[0, 0, 0], [") + text +
+                                ", 0, 0], [0, 1, 0], [0, 0, 1]]\n" + image);
+    EXPECT_NE(e.find("model_points: row 1 holds a value that is not a number"), std::string::npos)
+        << text << ": " << e;
+  }
 }
