@@ -272,8 +272,8 @@ bool parse_yaml(std::string text, DocumentBuilder *b) {
         break;
       case YAML_ALIAS_EVENT:
         ok = b->refuse("uses an alias (*" +
-                       std::string(reinterpret_cast<const char *>(e.data.alias.anchor)) +
-                       "): a model file cannot");
+                       excerpt(reinterpret_cast<const char *>(e.data.alias.anchor)) +
+                       "), which a model file cannot: write the value out");
         break;
       case YAML_SCALAR_EVENT:
         ok = yaml_scalar(e, b);

@@ -1,8 +1,9 @@
 // libFuzzer target: the 6DOF model file reader. Any bytes must give either a
 // model that satisfies the documented contract (N ≥ 4 rows, shapes match,
 // all finite) or false with a message, in well under a second: never a
-// crash, never a hang. At exit it prints the slowest call it saw (run.sh
-// reports it), since libFuzzer reports slow units only in whole seconds.
+// crash, never a hang. At exit it prints the slowest call it saw after the
+// first (which pays the libraries' one-time set-up), since libFuzzer reports
+// slow units only in whole seconds; run.sh shows the line.
 #include <unistd.h>
 
 #include <chrono>
@@ -16,10 +17,22 @@
 namespace {
 
 struct SlowestCall {
-  double ms = 0.0;
-  size_t bytes = 0;
+  double first_ms = -1.0, ms = 0.0;
+  size_t bytes = 0, calls = 0;
+  void add(double call_ms, size_t call_bytes) {
+    if (calls++ == 0) {
+      first_ms = call_ms;
+    } else if (call_ms > ms) {
+      ms = call_ms;
+      bytes = call_bytes;
+    }
+  }
   ~SlowestCall() {
-    if (ms > 0.0) std::fprintf(stderr, "slowest read_model_file: %.3f ms (%zu bytes)\n", ms, bytes);
+    if (calls > 1)
+      std::fprintf(stderr,
+                   "slowest read_model_file: %.3f ms (%zu bytes) in %zu calls; the first, with "
+                   "set-up: %.3f ms\n",
+                   ms, bytes, calls, first_ms);
   }
 } slowest;
 
@@ -37,10 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   const bool ok = haptic::pose::read_model_file(path, &model, &error);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (ms > slowest.ms) {
-    slowest.ms = ms;
-    slowest.bytes = size;
-  }
+  slowest.add(ms, size);
   if (ok) {
     if (model.model_points_m.size() < 4 ||
         model.model_points_m.size() != model.image_points_px.size())

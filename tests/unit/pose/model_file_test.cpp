@@ -303,7 +303,7 @@ TEST(ModelFile, DocumentsOutsideTheFormatAreRefusedWithASentence) {
   e = error_of("bad.json", "{\"model_points\": [[0, 0, 0],\n [1, 0 0]]}");
   EXPECT_TRUE(has(e, "is not valid JSON (parse error at line 2")) << e;
   e = error_of("alias.yml", std::string(kModel4) + "focal_length: &f 500\nfx: *f\n");
-  EXPECT_TRUE(has(e, "uses an alias (*f)")) << e;
+  EXPECT_TRUE(has(e, "uses an alias (*f), which a model file cannot")) << e;
   e = error_of("twice.yml", std::string(kModel4) + "model_points: [[0, 0, 0]]\n");
   EXPECT_TRUE(has(e, "the key \"model_points\" appears twice in the top level (line 3)")) << e;
   e = error_of("twice.json", "{\"a\": {\"b\": 1, \"b\": 2}}");
