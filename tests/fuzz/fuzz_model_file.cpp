@@ -1,9 +1,13 @@
 // libFuzzer target: the 6DOF model file reader. Any bytes must give either a
 // model that satisfies the documented contract (N ≥ 4 rows, shapes match,
 // all finite) or false with a message, in well under a second: never a
-// crash, never a hang. At exit it prints the slowest call it saw after the
-// first (which pays the libraries' one-time set-up), since libFuzzer reports
-// slow units only in whole seconds; run.sh shows the line.
+// crash, never a hang. libFuzzer reports slow units only in whole seconds,
+// so the target times each call itself, in wall time and in this thread's
+// CPU time (which a loaded machine's scheduling does not inflate), and at
+// exit prints the slowest of each and leaves its input in the working
+// directory (slowest-wall-unit, slowest-cpu-unit) to replay; run.sh shows
+// the line.
+#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -16,25 +20,42 @@
 
 namespace {
 
-struct SlowestCall {
-  double first_ms = -1.0, ms = 0.0;
-  size_t bytes = 0, calls = 0;
-  void add(double call_ms, size_t call_bytes) {
-    if (calls++ == 0) {
-      first_ms = call_ms;
-    } else if (call_ms > ms) {
-      ms = call_ms;
-      bytes = call_bytes;
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+struct Slowest {
+  const char *file;
+  double ms = 0.0;
+  std::string input;
+  void add(double call_ms, const uint8_t *data, size_t size) {
+    if (call_ms <= ms) return;
+    ms = call_ms;
+    input.assign(reinterpret_cast<const char *>(data), size);
+  }
+  void save() const {
+    if (FILE *f = std::fopen(file, "wb")) {
+      std::fwrite(input.data(), 1, input.size(), f);
+      std::fclose(f);
     }
   }
-  ~SlowestCall() {
-    if (calls > 1)
-      std::fprintf(stderr,
-                   "slowest read_model_file: %.3f ms (%zu bytes) in %zu calls; the first, with "
-                   "set-up: %.3f ms\n",
-                   ms, bytes, calls, first_ms);
+};
+
+struct Timing {
+  Slowest wall{"slowest-wall-unit"}, cpu{"slowest-cpu-unit"};
+  size_t calls = 0;
+  ~Timing() {
+    if (calls == 0) return;
+    wall.save();
+    cpu.save();
+    std::fprintf(stderr,
+                 "slowest read_model_file in %zu calls: %.3f ms wall (%zu bytes), %.3f ms CPU "
+                 "(%zu bytes)\n",
+                 calls, wall.ms, wall.input.size(), cpu.ms, cpu.input.size());
   }
-} slowest;
+} timing;
 
 }  // namespace
 
@@ -47,10 +68,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   haptic::pose::ModelFile model;
   std::string error;
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_ms();
   const bool ok = haptic::pose::read_model_file(path, &model, &error);
-  const double ms =
+  const double cpu_ms = thread_cpu_ms() - cpu0;
+  const double wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  slowest.add(ms, size);
+  ++timing.calls;
+  timing.wall.add(wall_ms, data, size);
+  timing.cpu.add(cpu_ms, data, size);
   if (ok) {
     if (model.model_points_m.size() < 4 ||
         model.model_points_m.size() != model.image_points_px.size())
