@@ -40,6 +40,7 @@
 #include "gsthapticoverlay.h"
 
 #include <gst/haptic/hapticmeta.h>
+#include <gst/haptic/hapticwarn-private.h>
 
 #include "overlay/haptic_overlay.h"
 
@@ -74,7 +75,7 @@ struct HapticOverlayState {
   haptic::OverlayContent content;  // reused: no allocation in the steady state
   haptic::OverlayStyle style;
   bool draw = false;
-  bool warned_draw_failed = false;
+  GstHapticWarnOnce warn_draw_failed;
 };
 
 struct _GstHapticOverlay {
@@ -308,11 +309,8 @@ static GstFlowReturn gst_haptic_overlay_transform_ip(GstBaseTransform *trans, Gs
                    st->content.has_roi, st->content.has_force);
   } catch (const cv::Exception &e) {
     // The video itself is fine: pass it on undrawn, say so once.
-    if (!st->warned_draw_failed) {
-      st->warned_draw_failed = true;
-      GST_ELEMENT_WARNING(self, STREAM, FAILED, ("Could not draw the haptic overlay."),
-                          ("OpenCV: %s", e.what()));
-    }
+    GST_HAPTIC_WARN_ONCE(st->warn_draw_failed, self, STREAM, FAILED,
+                         ("Could not draw the haptic overlay."), ("OpenCV: %s", e.what()));
   }
   gst_video_frame_unmap(&frame);
   return GST_FLOW_OK;
@@ -321,7 +319,7 @@ static GstFlowReturn gst_haptic_overlay_transform_ip(GstBaseTransform *trans, Gs
 static gboolean gst_haptic_overlay_start(GstBaseTransform *trans) {
   GstHapticOverlay *self = GST_HAPTIC_OVERLAY(trans);
   self->state->draw = false;
-  self->state->warned_draw_failed = false;
+  self->state->warn_draw_failed.arm();
   return TRUE;
 }
 

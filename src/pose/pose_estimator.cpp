@@ -1,14 +1,7 @@
 #include "pose/pose_estimator.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
-#include <fstream>
-#include <memory>
-#include <mutex>
-#include <sstream>
-#include <thread>
 
 #include <opencv2/calib3d.hpp>
 

@@ -1,4 +1,4 @@
-// Pose benchmark (issue 5's closing numbers): per method, on the synthetic
+// Pose benchmark: per method, on the synthetic
 // cube (27 model points on three faces, 0.1 m at 0.45 m, f = 576 px), the
 // rotation error (deg), translation error (% of the distance), linear and
 // angular velocity errors and the time per frame, at pixel noise
