@@ -106,6 +106,7 @@ struct PositPoseState {
   haptic::FrameClock clock;
   // Warned once per episode: posted when the condition begins, re-armed when
   // a frame comes without it (files_differ: until the next start).
+  std::vector<pose::SeededPoint> seeded;  // first-frame points, for check_model_points
   GstHapticWarnOnce no_tracks, too_few, degenerate, behind_camera, solver_failed, fallback,
       unknown_ids, no_time, files_differ;
 };
@@ -342,48 +343,38 @@ static void warn_about_pose(GstPositPose *self, const pose::PoseEstimate &e, gui
  * what differs. */
 static void check_model_points(GstPositPose *self, const GstHapticTracksMeta *tracks) {
   PositPoseState *st = self->state;
-  constexpr double kTolerancePx = 1.0;  // float px of the meta, and a rounded file
-  const std::vector<cv::Point2d> &file = st->model.image_points_px;
-  guint n_new = 0, n_beyond = 0, n_moved = 0, max_id = 0;
-  const GstHapticTrack *worst = nullptr;
-  double worst_px = 0.0;
+  if (st->files_differ.said()) return;
+  st->seeded.clear();  // capacity kept: no allocation once grown
   for (guint i = 0; i < tracks->n_tracks; ++i) {
     const GstHapticTrack &t = tracks->tracks[i];
-    if (t.status != GST_HAPTIC_TRACK_NEW) continue;
-    ++n_new;
-    max_id = std::max(max_id, t.id);
-    if (t.id >= file.size()) {
-      ++n_beyond;
-      continue;
-    }
-    const double d = cv::norm(cv::Point2d(t.x, t.y) - file[t.id]);
-    if (!(d <= kTolerancePx)) {
-      ++n_moved;
-      if (!worst || d > worst_px) worst = &t, worst_px = d;
-    }
+    if (t.status == GST_HAPTIC_TRACK_NEW) st->seeded.push_back({t.id, cv::Point2d(t.x, t.y)});
   }
-  if (n_new == 0 || (n_beyond == 0 && n_moved == 0) || st->files_differ.said()) return;
+  if (st->seeded.empty()) return;
+  const pose::SeedComparison c = pose::compare_seeded_points(st->model, st->seeded);
+  if (!c.differ()) return;
   GST_OBJECT_LOCK(self);
   const std::string path = self->model_file ? self->model_file : "";
   GST_OBJECT_UNLOCK(self);
-  if (n_beyond > 0) {
+  const auto rows = static_cast<guint>(st->model.image_points_px.size());
+  if (c.beyond_rows > 0) {
     GST_HAPTIC_WARN_ONCE(
         st->files_differ, self, STREAM, FAILED,
         ("featuretrack and posit-pose do not read the same model file: featuretrack starts "
-         "%u points, ids up to %u, but posit-pose's %s has %u rows. Give both the same "
+         "%d points, ids up to %u, but posit-pose's %s has %u rows. Give both the same "
          "model-file.",
-         n_new, max_id, path.c_str(), static_cast<guint>(file.size())),
-        ("%u new tracks beyond the model's rows, %u more than %.0f px from its image_points",
-         n_beyond, n_moved, kTolerancePx));
+         c.seeded, c.max_id, path.c_str(), rows),
+        ("%d new tracks beyond the model's rows, %d more than 1 px from its image_points",
+         c.beyond_rows, c.moved));
   } else {
+    const pose::SeededPoint &w = st->seeded[c.worst];
+    const cv::Point2d &f = st->model.image_points_px[w.id];
     GST_HAPTIC_WARN_ONCE(
         st->files_differ, self, STREAM, FAILED,
         ("featuretrack and posit-pose do not read the same model file: featuretrack starts "
-         "point %u at (%.1f, %.1f) px, posit-pose's %s has it at (%.1f, %.1f) px (%u of %u "
-         "points more than %.0f px apart). Give both the same model-file.",
-         worst->id, worst->x, worst->y, path.c_str(), file[worst->id].x, file[worst->id].y, n_moved,
-         n_new, kTolerancePx),
-        ("largest difference %.1f px", worst_px));
+         "point %u at (%.1f, %.1f) px, posit-pose's %s has it at (%.1f, %.1f) px (%d of %d "
+         "points more than 1 px apart). Give both the same model-file.",
+         w.id, w.position_px.x, w.position_px.y, path.c_str(), f.x, f.y, c.moved, c.seeded),
+        ("largest difference %.1f px", c.worst_px));
   }
 }
 

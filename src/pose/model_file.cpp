@@ -663,4 +663,28 @@ bool read_model_file(const std::string &path, ModelFile *out, std::string *error
   return true;
 }
 
+SeedComparison compare_seeded_points(const ModelFile &file, const std::vector<SeededPoint> &seeded,
+                                     double tolerance_px) {
+  SeedComparison c;
+  const std::vector<cv::Point2d> &rows = file.image_points_px;
+  for (size_t i = 0; i < seeded.size(); ++i) {
+    const SeededPoint &p = seeded[i];
+    ++c.seeded;
+    c.max_id = std::max(c.max_id, p.id);
+    if (p.id >= rows.size()) {
+      ++c.beyond_rows;
+      continue;
+    }
+    const double d = cv::norm(p.position_px - rows[p.id]);
+    if (!(d <= tolerance_px)) {  // NaN counts as moved
+      ++c.moved;
+      if (c.worst < 0 || d > c.worst_px) {
+        c.worst = static_cast<int>(i);
+        c.worst_px = d;
+      }
+    }
+  }
+  return c;
+}
+
 }  // namespace haptic::pose

@@ -3,6 +3,7 @@
 // in the first frame, and optionally the camera.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,5 +49,29 @@ struct ModelFile {
 // reader then walks that finite tree once. tests/fuzz runs it under
 // libFuzzer, where every input finishes in milliseconds.
 bool read_model_file(const std::string &path, ModelFile *out, std::string *error);
+
+// A point a tracker started from its own model file: id = row of that file,
+// position in px in the first frame.
+struct SeededPoint {
+  uint32_t id = 0;
+  cv::Point2d position_px;
+};
+
+// How the points a tracker seeded in its first frame compare with this
+// file's image_points: two elements given different model files (featuretrack
+// seeds its file's points with id = row; posit-pose reads its own file).
+struct SeedComparison {
+  int seeded = 0;         // points compared
+  int beyond_rows = 0;    // ids the file has no row for
+  uint32_t max_id = 0;    // largest id seeded
+  int moved = 0;          // further than the tolerance from the file's point
+  int worst = -1;         // index into the seeded points of the largest distance, or -1
+  double worst_px = 0.0;  // that distance (px)
+  bool differ() const { return beyond_rows > 0 || moved > 0; }
+};
+
+// tolerance_px: float px in a meta and a rounded file differ by less than 1 px.
+SeedComparison compare_seeded_points(const ModelFile &file, const std::vector<SeededPoint> &seeded,
+                                     double tolerance_px = 1.0);
 
 }  // namespace haptic::pose

@@ -14,6 +14,10 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "synth/scene.h"
+
 namespace test_util {
 
 // A GRAY8/I420/NV12/YUY2 buffer with the luma of `gray` and grey chroma,
@@ -60,6 +64,18 @@ inline GstHarness *harness(const char *launch, GstVideoFormat format, int w, int
   GstHarness *hh = gst_harness_new_parse(launch);
   gst_harness_set_src_caps_str(hh, caps_string(format, w, h).c_str());
   return hh;
+}
+
+// Pushes frame i of the scene through the harness, returns the output buffer
+// (owned by the caller).
+inline GstBuffer *push_frame(GstHarness *hh, const haptic::synth::SceneRenderer &scene, int i,
+                             GstVideoFormat format = GST_VIDEO_FORMAT_GRAY8) {
+  cv::Mat gray;
+  scene.render_gray(i, gray);
+  GstBuffer *in = buffer_from_gray(gray, format, static_cast<GstClockTime>(scene.pts_ns(i)),
+                                   static_cast<GstClockTime>(scene.frame_duration_ns()));
+  EXPECT_EQ(gst_harness_push(hh, in), GST_FLOW_OK);
+  return gst_harness_pull(hh);
 }
 
 // A 16-byte buffer carrying a tracks meta: one tracked feature per move

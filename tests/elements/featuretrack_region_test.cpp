@@ -17,10 +17,6 @@ using test_util::caps_string;
 
 namespace {
 
-struct GstOnce {
-  GstOnce() { gst_init(nullptr, nullptr); }
-} gst_once;
-
 constexpr int kW = 640, kH = 480;
 
 struct Chain {

@@ -16,21 +16,6 @@
 namespace synth = haptic::synth;
 using namespace test_util;
 
-namespace {
-
-// Pushes frame i of the scene, returns the output buffer (owned by caller).
-GstBuffer *push_frame(GstHarness *hh, const synth::SceneRenderer &scene, int i,
-                      GstVideoFormat format = GST_VIDEO_FORMAT_GRAY8) {
-  cv::Mat gray;
-  scene.render_gray(i, gray);
-  GstBuffer *in = buffer_from_gray(gray, format, static_cast<GstClockTime>(scene.pts_ns(i)),
-                                   static_cast<GstClockTime>(scene.frame_duration_ns()));
-  EXPECT_EQ(gst_harness_push(hh, in), GST_FLOW_OK);
-  return gst_harness_pull(hh);
-}
-
-}  // namespace
-
 class FeatureTrackFormats : public ::testing::TestWithParam<GstVideoFormat> {};
 
 // Every accepted luma layout gives the same tracks, and video passes untouched.

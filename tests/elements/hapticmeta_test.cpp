@@ -13,10 +13,6 @@
 
 namespace {
 
-struct GstOnce {
-  GstOnce() { gst_init(nullptr, nullptr); }
-} gst_once;
-
 GstBuffer *buffer_with_all_metas(int w, int h) {
   cv::Mat gray(h, w, CV_8UC1, cv::Scalar(100));
   GstBuffer *buf = test_util::buffer_from_gray(gray, GST_VIDEO_FORMAT_I420, 0, GST_SECOND / 30);

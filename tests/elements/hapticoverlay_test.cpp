@@ -16,10 +16,6 @@ using test_util::caps_string;
 
 namespace {
 
-struct GstOnce {
-  GstOnce() { gst_init(nullptr, nullptr); }
-} gst_once;
-
 constexpr int kW = 320, kH = 240;
 constexpr guint8 kGrey = 100;
 

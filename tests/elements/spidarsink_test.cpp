@@ -17,10 +17,6 @@
 
 namespace {
 
-struct GstOnce {
-  GstOnce() { gst_init(nullptr, nullptr); }
-} gst_once;
-
 constexpr GstClockTime kFrame = GST_SECOND / 30;
 
 GstBuffer *force_buffer(GstClockTime pts, double fx, double fy, double fz) {

@@ -2,6 +2,7 @@
 // file is an error that names the field.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -377,4 +378,29 @@ TEST(ModelFile, NumbersReadAsYamlAndOpenCvWriteThem) {
     EXPECT_NE(e.find("model_points: row 1 holds a value that is not a number"), std::string::npos)
         << text << ": " << e;
   }
+}
+
+TEST(ModelFile, SeededPointsFromAnotherFileAreCountedAndTheWorstNamed) {
+  ModelFile file;
+  file.image_points_px = {{10, 10}, {20, 10}, {20, 20}, {10, 20}};
+  // The same file's points, as a tracker stores them (float px): no difference.
+  const std::vector<SeededPoint> same = {{0, {10.2, 9.9}}, {1, {20, 10}}, {3, {10, 20.4}}};
+  const SeedComparison ok = compare_seeded_points(file, same);
+  EXPECT_FALSE(ok.differ());
+  EXPECT_EQ(ok.seeded, 3);
+  EXPECT_EQ(ok.worst, -1);
+  // One point 8 px off, one a little off, one NaN: the NaN and the 8 px one
+  // count as moved, the 8 px one is the worst named.
+  const std::vector<SeededPoint> moved = {{0, {18, 10}}, {1, {20.5, 10}}, {2, {std::nan(""), 20}}};
+  const SeedComparison m = compare_seeded_points(file, moved);
+  EXPECT_TRUE(m.differ());
+  EXPECT_EQ(m.moved, 2);
+  EXPECT_EQ(m.worst, 0);
+  EXPECT_DOUBLE_EQ(m.worst_px, 8.0);
+  // Ids the file has no row for.
+  const std::vector<SeededPoint> beyond = {{0, {10, 10}}, {7, {1, 1}}};
+  const SeedComparison b = compare_seeded_points(file, beyond);
+  EXPECT_TRUE(b.differ());
+  EXPECT_EQ(b.beyond_rows, 1);
+  EXPECT_EQ(b.max_id, 7u);
 }
