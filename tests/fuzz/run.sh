@@ -13,7 +13,8 @@ out=${2:-$src/build/fuzz}
 targets=("${@:3}")
 ((${#targets[@]})) || targets=(in_packet model_file)
 mkdir -p "$out"
-command -v clang++ >/dev/null || { echo "fuzz: clang++ not found (apt-get install clang libclang-rt-14-dev)" >&2; exit 1; }
+# 77: meson's "skipped", so that a build without clang says so instead of failing.
+command -v clang++ >/dev/null || { echo "fuzz: clang++ not found, skipped (apt-get install clang libclang-rt-14-dev)" >&2; exit 77; }
 cv=(-isystem /usr/include/opencv4)
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I"$src/src")
 libs=(-lopencv_core -lopencv_imgproc -lopencv_calib3d)
