@@ -9,9 +9,13 @@
  * the region, and Δt from the buffer time stamps.
  *
  * Video passes through untouched: the element reads the luma plane in place
- * (GRAY8 and the planar and semi-planar YUV formats without any copy; packed
- * YUY2/UYVY/YVYU through one luma extraction into a kept buffer), maps the
- * frame READ only, and never needs a videoconvert in front of it. Corners are
+ * (GRAY8 and the planar and semi-planar YUV formats without any copy), maps
+ * the frame READ only, and never needs a videoconvert in front of it.
+ * Formats without a luma plane are made into luma in one kept buffer: packed
+ * YUY2/UYVY/YVYU by their Y bytes, GRAY16_LE/BE by the high byte (16 → 8
+ * bit), and RGB in any channel order (RGB, BGR, RGBx, BGRx, xRGB, xBGR,
+ * RGBA, BGRA, ARGB, ABGR: what Cinepak, pngdec and jpegdec may output) by
+ * the BT.601 weights Y = 0.299 R + 0.587 G + 0.114 B (src/features/luma.h). Corners are
  * re-detected only when fewer than min-features tracks are alive, away from
  * the live ones, so ids are stable. Flush, seek, discont and caps changes
  * start the tracks anew.
@@ -32,7 +36,12 @@
  * user points, the roi-x/roi-y square is used. A region with nothing in it
  * (roi-size=0, or wholly outside the frame) is warned about once as empty.
  * The region logic is haptic::RegionSelector (src/region/region_selector.h),
- * Δt haptic::FrameClock (src/motion/frame_clock.h).
+ * Δt haptic::FrameClock (src/motion/frame_clock.h): the PTS step, else the
+ * buffer duration, else the caps frame rate; the first interval after a
+ * flush or seek is the frame's duration when the PTS step is short (an
+ * accurate seek clips the first frame's stamp). Frames with none of the
+ * three (multifilesrc ! pngdec without a frame rate) give no velocity, and
+ * a warning once that names the fix: give the source a frame rate.
  *
  * GST_DEBUG=featuretrack:6 tells the story frame by frame: a LOG line per
  * frame (time, tracks followed, new and lost, region, Δt and its source),
@@ -59,6 +68,7 @@
 #include <string>
 
 #include "features/feature_tracker.h"
+#include "features/luma.h"
 #include <gst/haptic/hapticwarn-private.h>
 #include "motion/frame_clock.h"
 #include "pose/model_file.h"
@@ -96,8 +106,9 @@ static_assert(GST_FEATURE_TRACK_ROI_FULL == static_cast<int>(haptic::RegionMode:
 struct FeatureTrackState {
   haptic::FeatureTracker tracker;
   haptic::FrameClock clock;
-  cv::Mat packed_luma;  // luma of packed 4:2:2 formats, kept between frames
-  GstHapticWarnOnce warn_no_features, warn_empty_region, warn_no_pointer, warn_lock_lost;
+  cv::Mat kept_luma;  // luma of formats without a luma plane, kept between frames
+  GstHapticWarnOnce warn_no_features, warn_empty_region, warn_no_pointer, warn_lock_lost,
+      warn_no_time;
 };
 
 struct _GstFeatureTrack {
@@ -110,7 +121,9 @@ struct _GstFeatureTrack {
   FeatureTrackState *state;
 };
 
-#define VIDEO_FORMATS "{ GRAY8, I420, YV12, NV12, NV21, Y41B, Y42B, Y444, A420, YUY2, UYVY, YVYU }"
+#define VIDEO_FORMATS                                                                      \
+  "{ GRAY8, I420, YV12, NV12, NV21, Y41B, Y42B, Y444, A420, YUY2, UYVY, YVYU, GRAY16_LE, " \
+  "GRAY16_BE, RGB, BGR, RGBx, BGRx, xRGB, xBGR, RGBA, BGRA, ARGB, ABGR }"
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(VIDEO_FORMATS)));
@@ -254,22 +267,32 @@ static void gst_feature_track_get_property(GObject *object, guint prop_id, GValu
   GST_OBJECT_UNLOCK(self);
 }
 
-/* A CV_8UC1 view of the luma plane; packed formats go through one kept
- * buffer, everything else is viewed in place. */
+/* A CV_8UC1 view of the luma plane. Planar and semi-planar YUV and GRAY8
+ * are viewed in place; formats without a luma plane (packed 4:2:2, 16-bit
+ * grey, RGB in any channel order) go through one conversion into a kept
+ * buffer (src/features/luma.h). */
 static cv::Mat luma_of(GstFeatureTrack *self, GstVideoFrame *frame) {
-  const int w = GST_VIDEO_FRAME_COMP_WIDTH(frame, 0);
-  const int h = GST_VIDEO_FRAME_COMP_HEIGHT(frame, 0);
-  auto *data = static_cast<guint8 *>(GST_VIDEO_FRAME_COMP_DATA(frame, 0));
+  const GstVideoFormatInfo *finfo = frame->info.finfo;
+  const cv::Size size(GST_VIDEO_FRAME_COMP_WIDTH(frame, 0), GST_VIDEO_FRAME_COMP_HEIGHT(frame, 0));
   const int stride = GST_VIDEO_FRAME_COMP_STRIDE(frame, 0);
   const int pstride = GST_VIDEO_FRAME_COMP_PSTRIDE(frame, 0);
-  if (pstride == 1) return cv::Mat(h, w, CV_8UC1, data, stride);
-  cv::Mat &luma = self->state->packed_luma;
-  luma.create(h, w, CV_8UC1);
-  for (int y = 0; y < h; ++y) {
-    const guint8 *s = data + static_cast<size_t>(y) * stride;
-    guint8 *d = luma.ptr<guint8>(y);
-    for (int x = 0; x < w; ++x) d[x] = s[x * pstride];
+  auto comp = [frame](int c) {
+    return static_cast<const guint8 *>(GST_VIDEO_FRAME_COMP_DATA(frame, c));
+  };
+  cv::Mat &luma = self->state->kept_luma;
+  if (GST_VIDEO_FORMAT_INFO_IS_RGB(finfo)) {
+    haptic::luma_from_rgb(comp(GST_VIDEO_COMP_R), comp(GST_VIDEO_COMP_G), comp(GST_VIDEO_COMP_B),
+                          pstride, stride, size, luma);
+    return luma;
   }
+  if (GST_VIDEO_FORMAT_INFO_DEPTH(finfo, 0) == 16) {
+    // GRAY16: the high byte, the first or second of each pixel by the byte order.
+    haptic::luma_from_packed(comp(0) + (GST_VIDEO_FORMAT_INFO_IS_LE(finfo) ? 1 : 0), pstride,
+                             stride, size, luma);
+    return luma;
+  }
+  if (pstride == 1) return cv::Mat(size, CV_8UC1, const_cast<guint8 *>(comp(0)), stride);
+  haptic::luma_from_packed(comp(0), pstride, stride, size, luma);
   return luma;
 }
 
@@ -355,11 +378,19 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
     }
 
     // Δt for eq. (1)/(9), by the one policy of the chain (frame_clock.h).
+    const bool first_frame = !st->clock.has_previous();
     const int64_t pts_ns = GST_BUFFER_PTS_IS_VALID(buf) ? static_cast<int64_t>(GST_BUFFER_PTS(buf))
                                                         : haptic::kNoTimeNs;
     const haptic::FrameInterval dt = st->clock.tick(
         pts_ns, GST_BUFFER_DURATION_IS_VALID(buf) ? static_cast<int64_t>(GST_BUFFER_DURATION(buf))
                                                   : haptic::kNoTimeNs);
+    if (!first_frame && dt.source == haptic::IntervalSource::None)
+      GST_HAPTIC_WARN_ONCE(
+          st->warn_no_time, self, STREAM, FAILED,
+          ("The frames have no time stamps, no duration, and the caps no frame rate, so there "
+           "is no time between frames: no velocity, no force. Give the source a frame rate, "
+           "e.g. multifilesrc caps=\"image/png,framerate=30/1\" for an image sequence."),
+          ("no PTS, no duration, framerate 0/1"));
     if (st->clock.source_changed())
       GST_DEBUG_OBJECT(self, "Δt now from the %s (PTS %" G_GINT64_FORMAT " ns)",
                        haptic::interval_source_name(dt.source), pts_ns);
@@ -492,8 +523,8 @@ static gboolean gst_feature_track_start(GstBaseTransform *trans) {
   st->tracker.set_model_points(model_points);
   reset_tracking(self, "start");
   self->region->start();
-  for (GstHapticWarnOnce *w :
-       {&st->warn_no_features, &st->warn_empty_region, &st->warn_no_pointer, &st->warn_lock_lost})
+  for (GstHapticWarnOnce *w : {&st->warn_no_features, &st->warn_empty_region, &st->warn_no_pointer,
+                               &st->warn_lock_lost, &st->warn_no_time})
     w->arm();
   return TRUE;
 }

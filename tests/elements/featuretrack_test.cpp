@@ -5,6 +5,7 @@
 #include <gst/video/video.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -67,6 +68,128 @@ INSTANTIATE_TEST_SUITE_P(Luma, FeatureTrackFormats,
                          [](const auto &info) {
                            return std::string(gst_video_format_to_string(info.param));
                          });
+
+// A frame of `format` with the picture `gray`: every colour component of an
+// RGB format equal to it (so its BT.601 luma is `gray` exactly), alpha and
+// padding 0x55; a GRAY16 pixel gray·256 + 0x7F (its high byte is `gray`).
+static GstBuffer *buffer_in_format(const cv::Mat &gray, GstVideoFormat format, GstClockTime pts) {
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, format, gray.cols, gray.rows);
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
+  gst_buffer_memset(buf, 0, 0x55, GST_VIDEO_INFO_SIZE(&info));
+  GstVideoFrame frame;
+  gst_video_frame_map(&frame, &info, buf, GST_MAP_WRITE);
+  const bool rgb = GST_VIDEO_INFO_IS_RGB(&info);
+  const bool le = GST_VIDEO_FORMAT_INFO_IS_LE(info.finfo);
+  for (guint c = 0; c < (rgb ? 3u : 1u); ++c) {
+    auto *data = static_cast<guint8 *>(GST_VIDEO_FRAME_COMP_DATA(&frame, c));
+    const int stride = GST_VIDEO_FRAME_COMP_STRIDE(&frame, c);
+    const int pstride = GST_VIDEO_FRAME_COMP_PSTRIDE(&frame, c);
+    for (int y = 0; y < gray.rows; ++y)
+      for (int x = 0; x < gray.cols; ++x) {
+        guint8 *p = data + y * stride + x * pstride;
+        if (rgb) {
+          p[0] = gray.at<guint8>(y, x);
+        } else {
+          p[le ? 1 : 0] = gray.at<guint8>(y, x);
+          p[le ? 0 : 1] = 0x7F;
+        }
+      }
+  }
+  gst_video_frame_unmap(&frame);
+  GST_BUFFER_PTS(buf) = pts;
+  GST_BUFFER_DURATION(buf) = kFrame;
+  return buf;
+}
+
+// Tracks of four frames of a pan through featuretrack in `format`.
+static std::vector<std::vector<GstHapticTrack>> tracks_in_format(GstVideoFormat format,
+                                                                 bool check_untouched) {
+  synth::SceneParams sp = synth::default_scene(synth::SceneKind::Pan, 322, 240);
+  sp.pan_velocity_px_s = {90, 30};
+  synth::SceneRenderer scene(sp);
+  GstHarness *hh = harness("featuretrack", format, 322, 240);
+  std::vector<std::vector<GstHapticTrack>> out;
+  for (int i = 0; i < 4; ++i) {
+    cv::Mat gray;
+    scene.render_gray(i, gray);
+    GstBuffer *in = buffer_in_format(gray, format, scene.pts_ns(i));
+    GstMapInfo map;
+    gst_buffer_map(in, &map, GST_MAP_READ);
+    const std::vector<guint8> before(map.data, map.data + map.size);
+    gst_buffer_unmap(in, &map);
+    EXPECT_EQ(gst_harness_push(hh, in), GST_FLOW_OK);
+    GstBuffer *o = gst_harness_pull(hh);
+    if (check_untouched) {
+      gst_buffer_map(o, &map, GST_MAP_READ);
+      EXPECT_TRUE(map.size == before.size() && std::equal(before.begin(), before.end(), map.data))
+          << "video was changed";
+      gst_buffer_unmap(o, &map);
+    }
+    GstHapticTracksMeta *m = gst_buffer_get_haptic_tracks_meta(o);
+    EXPECT_NE(m, nullptr);
+    out.emplace_back(m ? std::vector<GstHapticTrack>(m->tracks, m->tracks + m->n_tracks)
+                       : std::vector<GstHapticTrack>());
+    gst_buffer_unref(o);
+  }
+  gst_harness_teardown(hh);
+  return out;
+}
+
+class FeatureTrackWithoutLumaPlane : public ::testing::TestWithParam<GstVideoFormat> {};
+
+// RGB in any channel order and 16-bit grey give the tracks of GRAY8 of the
+// same picture, and the video passes untouched.
+TEST_P(FeatureTrackWithoutLumaPlane, GivesTheTracksOfGray8OfTheSamePicture) {
+  const auto want = tracks_in_format(GST_VIDEO_FORMAT_GRAY8, false);
+  const auto got = tracks_in_format(GetParam(), true);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t f = 0; f < want.size(); ++f) {
+    ASSERT_GT(want[f].size(), 50u);
+    ASSERT_EQ(got[f].size(), want[f].size()) << "frame " << f;
+    for (size_t k = 0; k < want[f].size(); ++k) {
+      EXPECT_EQ(got[f][k].id, want[f][k].id);
+      EXPECT_EQ(got[f][k].status, want[f][k].status);
+      EXPECT_NEAR(got[f][k].x, want[f][k].x, 0.5);
+      EXPECT_NEAR(got[f][k].y, want[f][k].y, 0.5);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, FeatureTrackWithoutLumaPlane,
+                         ::testing::Values(GST_VIDEO_FORMAT_RGB, GST_VIDEO_FORMAT_BGR,
+                                           GST_VIDEO_FORMAT_RGBx, GST_VIDEO_FORMAT_BGRx,
+                                           GST_VIDEO_FORMAT_xRGB, GST_VIDEO_FORMAT_xBGR,
+                                           GST_VIDEO_FORMAT_RGBA, GST_VIDEO_FORMAT_BGRA,
+                                           GST_VIDEO_FORMAT_ARGB, GST_VIDEO_FORMAT_ABGR,
+                                           GST_VIDEO_FORMAT_GRAY16_LE, GST_VIDEO_FORMAT_GRAY16_BE),
+                         [](const auto &info) {
+                           return std::string(gst_video_format_to_string(info.param));
+                         });
+
+TEST(FeatureTrack, RgbFromVideotestsrcNegotiatesWithoutVideoconvert) {
+  GError *err = nullptr;
+  GstElement *pipe = gst_parse_launch(
+      "videotestsrc num-buffers=5 pattern=ball ! video/x-raw,format=RGB,width=160,height=120 "
+      "! featuretrack ! fakesink",
+      &err);
+  ASSERT_EQ(err, nullptr);
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(pipe);
+  GstMessage *msg = gst_bus_timed_pop_filtered(
+      bus, 20 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  ASSERT_NE(msg, nullptr);
+  if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR) {
+    GError *e = nullptr;
+    gst_message_parse_error(msg, &e, nullptr);
+    ADD_FAILURE() << e->message;
+    g_error_free(e);
+  }
+  gst_message_unref(msg);
+  gst_object_unref(bus);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(pipe);
+}
 
 TEST(FeatureTrack, FlushAndDiscontStartTracksAnew) {
   synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, 320, 240));
@@ -154,7 +277,7 @@ struct Tracker {
   GstElement *element;
   GstBus *bus;
   GstHarness *h;
-  Tracker(const char *props, int w, int h_px) {
+  Tracker(const char *props, int w, int h_px, int fps_n = 30) {
     element = gst_element_factory_make("featuretrack", nullptr);
     std::istringstream words(props);  // "name=value name=value", as gst-launch takes them
     for (std::string kv; words >> kv;)
@@ -163,7 +286,7 @@ struct Tracker {
     bus = gst_bus_new();
     gst_element_set_bus(element, bus);
     h = gst_harness_new_with_element(element, "sink", "src");
-    gst_harness_set_src_caps_str(h, caps_string(GST_VIDEO_FORMAT_GRAY8, w, h_px).c_str());
+    gst_harness_set_src_caps_str(h, caps_string(GST_VIDEO_FORMAT_GRAY8, w, h_px, fps_n).c_str());
   }
   ~Tracker() {
     gst_harness_teardown(h);
@@ -211,6 +334,37 @@ TEST(FeatureTrack, EmptyRegionIsWarnedAsEmptyNotTextureless) {
   for (int i = 0; i < 4; ++i) gst_buffer_unref(push_frame(t.h, scene, i));
   std::string texts;
   EXPECT_EQ(t.warnings(&texts), 0) << texts;
+}
+
+// Frames without time stamps or duration (multifilesrc ! pngdec): Δt from
+// the caps frame rate when there is one; without, no Δt, and one warning
+// that names the fix.
+TEST(FeatureTrack, UnstampedFramesUseTheCapsRateOrSayHowToGiveOne) {
+  synth::SceneRenderer scene(synth::default_scene(synth::SceneKind::Pan, 320, 240));
+  for (int fps_n : {30, 0}) {
+    Tracker t("", 320, 240, fps_n);
+    cv::Mat gray;
+    for (int i = 0; i < 6; ++i) {
+      scene.render_gray(i, gray);
+      ASSERT_EQ(gst_harness_push(t.h, buffer_from_gray(gray, GST_VIDEO_FORMAT_GRAY8,
+                                                       GST_CLOCK_TIME_NONE, GST_CLOCK_TIME_NONE)),
+                GST_FLOW_OK);
+      GstBuffer *out = gst_harness_pull(t.h);
+      const GstHapticTracksMeta *m = gst_buffer_get_haptic_tracks_meta(out);
+      ASSERT_NE(m, nullptr);
+      if (i > 0 && fps_n == 30)
+        EXPECT_EQ(m->dt, gst_util_uint64_scale_int(GST_SECOND, 1, 30)) << "frame " << i;
+      else
+        EXPECT_FALSE(GST_CLOCK_TIME_IS_VALID(m->dt)) << "fps " << fps_n << " frame " << i;
+      gst_buffer_unref(out);
+    }
+    std::string texts;
+    EXPECT_EQ(t.warnings(&texts), fps_n == 30 ? 0 : 1) << texts;
+    if (fps_n == 0) {
+      EXPECT_NE(texts.find("no time stamps"), std::string::npos) << texts;
+      EXPECT_NE(texts.find("framerate=30/1"), std::string::npos) << texts;
+    }
+  }
 }
 
 // roi-mode=pointer with nothing sending haptic-pointer events: one warning
