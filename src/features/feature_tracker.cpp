@@ -67,10 +67,17 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
     reset();
     frame_size_ = gray.size();
   }
+  // The kept pyramid was built for one window and number of levels:
+  // cv::buildOpticalFlowPyramid pads it by the window, and
+  // cv::calcOpticalFlowPyrLK asserts the padding is at least the window it
+  // tracks with (OpenCV's lkpyramid.cpp, "ofs.x >= winSize.width"). A pyramid from the old frame cannot be rebuilt, so a change of
+  // either restarts the tracks: this frame detects anew.
+  const int levels_wanted = std::max(0, p.pyramid_levels);
+  if (have_prev_ && (win != prev_win_px_ || levels_wanted != prev_levels_)) reset();
 
   const int levels = cv::buildOpticalFlowPyramid(
-      gray(cur_crop), cur_pyr_, cv::Size(win, win), std::max(0, p.pyramid_levels), true,
-      cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false /* copy: the frame is not ours to keep */);
+      gray(cur_crop), cur_pyr_, cv::Size(win, win), levels_wanted, true, cv::BORDER_REFLECT_101,
+      cv::BORDER_CONSTANT, false /* copy: the frame is not ours to keep */);
 
   if (have_prev_ && !live_.empty()) {
     // eq. (1)/(9) need p_i(t) and p_i(t+Δt): follow each live track by LK.
@@ -136,6 +143,8 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
 
   std::swap(prev_pyr_, cur_pyr_);
   prev_crop_ = cur_crop;
+  prev_win_px_ = win;
+  prev_levels_ = levels_wanted;
   have_prev_ = true;
   return out_;
 }

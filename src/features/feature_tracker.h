@@ -43,7 +43,10 @@ class FeatureTracker {
   // Tracks into `gray` (CV_8UC1 view of the luma plane; not retained) inside
   // `roi` (px; clipped to the frame). Returns this frame's tracks: tracked,
   // new and lost ones. Tracks that leave the region are reported this frame
-  // and dropped after. A change of frame size or region size restarts.
+  // and dropped after. A change of frame size or region size restarts, and so
+  // does a change of win_size_px or pyramid_levels (the kept pyramid was
+  // built for the old window and levels): the tracks end unreported and
+  // this frame detects anew, as after reset().
   const std::vector<Track> &process(const cv::Mat &gray, const cv::Rect &roi,
                                     const TrackerParams &p);
   void reset();
@@ -63,7 +66,9 @@ class FeatureTracker {
   void seed_model_points();
 
   std::vector<cv::Mat> prev_pyr_, cur_pyr_;
-  cv::Rect prev_crop_;  // frame px covered by prev_pyr_
+  cv::Rect prev_crop_;   // frame px covered by prev_pyr_
+  int prev_win_px_ = 0;  // LK window prev_pyr_ was padded for
+  int prev_levels_ = 0;  // levels asked of prev_pyr_
   cv::Size frame_size_;
   cv::Rect roi_;
   bool have_prev_ = false;

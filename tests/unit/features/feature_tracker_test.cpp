@@ -207,3 +207,45 @@ TEST(FeatureTracker, ModelPointsAreFollowedByRowAndNeverAdded) {
   tracker.set_model_points({});
   EXPECT_FALSE(tracker.model_mode());
 }
+
+// Raising the window or the levels while tracking (win-size, pyramid-levels
+// are changeable in PLAYING) must not meet the kept pyramid's smaller
+// padding inside OpenCV: the tracks restart and go on at the true velocity.
+TEST(FeatureTracker, ChangingWindowOrLevelsMidStreamRestartsCleanly) {
+  synth::SceneParams sp = synth::default_scene(synth::SceneKind::Pan, 320, 240);
+  sp.pan_velocity_px_s = {90.0, 30.0};
+  sp.n_frames = 40;
+  synth::SceneRenderer scene(sp);
+  FeatureTracker tracker;
+  haptic::FlowVelocity fv;
+  TrackerParams p;
+  cv::Mat frame;
+  // (window px, levels) per stretch of four frames: up, down, extremes.
+  const std::pair<int, int> settings[] = {{21, 3}, {23, 3}, {101, 3}, {5, 0},
+                                          {51, 8}, {21, 1}, {31, 5},  {7, 3}};
+  int frame_i = 0;
+  for (const auto &[win, levels] : settings) {
+    p.win_size_px = win;
+    p.pyramid_levels = levels;
+    for (int k = 0; k < 4; ++k, ++frame_i) {
+      scene.render_gray(frame_i, frame);
+      const std::vector<Track> *tracks = nullptr;
+      ASSERT_NO_THROW(tracks = &tracker.process(frame, cv::Rect(0, 0, 320, 240), p))
+          << "window " << win << " levels " << levels;
+      const bool restarted = k == 0 && frame_i > 0;
+      if (restarted) {
+        for (const Track &t : *tracks) {
+          EXPECT_EQ(t.status, TrackStatus::New) << "tracks carried across a change";
+        }
+      }
+      if (k == 0) continue;
+      const auto r =
+          fv.estimate(samples_of(*tracks), scene.pts_ns(frame_i) - scene.pts_ns(frame_i - 1), 0.25,
+                      haptic::VelocityEstimator::Mean);
+      ASSERT_TRUE(r.valid) << "window " << win << " levels " << levels;
+      const cv::Vec2d truth = scene.truth(frame_i).objects[0].velocity_px_s;
+      EXPECT_LT(cv::norm(r.velocity_px_s - truth), 0.05 * cv::norm(truth))
+          << "window " << win << " levels " << levels;
+    }
+  }
+}
