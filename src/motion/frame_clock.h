@@ -18,6 +18,16 @@
 // (a seek without flush, a source restarting its clock), not the time
 // between two neighbouring frames.
 //
+// The first interval after reset() (a flush, a seek, a new segment) is not
+// trusted when it is short: an accurate seek clips the first frame's PTS up
+// to the seek point, so the PTS step to the next frame is only part of a
+// frame while the image moved by a whole one (a seek into a 30 fps stream
+// can give 6 ms for 33 ms of motion, and five times the force). A first
+// interval under three quarters of the frame's expected interval, its
+// duration or else the caps frame period, is replaced by that expected
+// interval (source Duration or Framerate). Later intervals are taken as
+// they come: frame rates do vary.
+//
 // A duplicated or missing stamp gives the frame the previous frame's time
 // plus the Δt used, so that the next good stamp measures one interval, not
 // all the frames since the last good one. A stamp going backwards or jumping
@@ -81,6 +91,7 @@ class FrameClock {
   int64_t min_step_ns_ = 1'000'000;      // 1 ms at an unknown rate
   int64_t max_step_ns_ = 2'000'000'000;  // 2 s at an unknown rate
   bool have_prev_ = false;
+  bool first_interval_ = false;   // the next tick is the first interval since reset()
   int64_t time_ns_ = kNoTimeNs;   // previous frame's time on the time line
   int64_t stamp_ns_ = kNoTimeNs;  // previous frame's PTS as it came
   int64_t elapsed_ns_ = 0;

@@ -9,6 +9,7 @@
 // usage: stability-video HAPTICGEN
 #include <gst/video/video.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -366,6 +367,75 @@ TEST(Video, SeekAndFlushMidStream) {
   }
   EXPECT_GT(rows, 20);
   EXPECT_GT(felt, rows / 2) << "the pan is not felt after the seeks";
+  unlink(file.c_str());
+  unlink(csv.c_str());
+}
+
+// An accurate seek to a point between two frames: the decoder clips the
+// first frame's PTS up to the seek point, so its PTS step to the next frame
+// is a fraction of a frame (6 ms at 30 fps) while the picture moved by a
+// whole one. The force rendered just after the seek must be that of the
+// frames around it, not five times the velocity.
+TEST(Video, AccurateSeekBetweenFramesGivesNoForceJump) {
+  ASSERT_FALSE(g_hapticgen.empty());
+  const std::string dir = ::testing::TempDir();
+  const std::string file = dir + "stability_accurate_seek.webm",
+                    csv = dir + "stability_accurate_seek.csv";
+  const std::string cmd = g_hapticgen +
+                          " -q --scene pan --size 320x240 --fps 30 --frames 60 --velocity 120,0 "
+                          "-o " +
+                          file;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::string desc = "filesrc location=" + file +
+                           " ! decodebin ! featuretrack ! flowvelocity ! gaincontrol fmax=2 ! "
+                           "spidarsink sync=false device=record location=" +
+                           csv;
+  GstElement *pipe = gst_parse_launch(desc.c_str(), nullptr);
+  ASSERT_NE(pipe, nullptr);
+  gst_element_set_state(pipe, GST_STATE_PAUSED);
+  ASSERT_NE(gst_element_get_state(pipe, nullptr, nullptr, 10 * GST_SECOND),
+            GST_STATE_CHANGE_FAILURE);
+  // Frame 30 is at 1000 ms, frame 31 at 1033 ms: seek to 1027 ms.
+  const GstClockTime seek_to = GST_SECOND + 27 * GST_MSECOND;
+  ASSERT_TRUE(gst_element_seek_simple(
+      pipe, GST_FORMAT_TIME,
+      static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH | GST_SEEK_FLAG_ACCURATE),
+      static_cast<gint64>(seek_to)));
+  ASSERT_NE(gst_element_get_state(pipe, nullptr, nullptr, 10 * GST_SECOND),
+            GST_STATE_CHANGE_FAILURE);
+  const stability::RunEnd end = stability::run_to_end(pipe, 30 * GST_SECOND);
+  gst_object_unref(pipe);
+  ASSERT_TRUE(end.eos) << end.error;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<int64_t, double>> felt;  // pts (ns), |F| (N), after the seek
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    std::getline(ss, cell, ',');
+    const int64_t pts = std::stoll(cell);
+    double f[6];
+    for (double &v : f) {
+      std::getline(ss, cell, ',');
+      v = std::stod(cell);
+    }
+    const double mag = std::hypot(f[0], f[1]);
+    if (pts >= static_cast<int64_t>(seek_to) && mag > 0.05) felt.emplace_back(pts, mag);
+  }
+  ASSERT_GT(felt.size(), 10u);
+  // The first force after the seek against the frames after it: within
+  // their spread (a clipped Δt would give about 1.7 N against 1.1 N).
+  double lo = 1e9, hi = 0;
+  for (size_t i = 1; i < felt.size(); ++i) {
+    lo = std::min(lo, felt[i].second);
+    hi = std::max(hi, felt[i].second);
+  }
+  const double noise = std::max(0.05, hi - lo);
+  EXPECT_NEAR(felt[0].second, 0.5 * (lo + hi), noise)
+      << "first force after the seek at " << felt[0].first << " ns; later ones " << lo << ".." << hi
+      << " N";
+  EXPECT_LT(hi - lo, 0.2) << "the force of a steady pan varies";
   unlink(file.c_str());
   unlink(csv.c_str());
 }

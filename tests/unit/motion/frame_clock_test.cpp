@@ -141,3 +141,47 @@ TEST(FrameClock, NewCapsStartTheTimeLineAnew) {
   EXPECT_EQ(c.tick(2 * k30fps_ns, kNoTimeNs).source, IntervalSource::None);
   EXPECT_EQ(c.tick(2 * k30fps_ns, kNoTimeNs).dt_ns, 40'000'000);
 }
+
+// An accurate seek clips the first frame's PTS up to the seek point: the step
+// to the next frame is a fraction of a frame while the picture moved by a
+// whole one. The first interval after reset() is then the frame's duration,
+// or the caps period; a full first interval and later short ones stand.
+TEST(FrameClock, ShortFirstIntervalAfterResetIsTheFrameDuration) {
+  FrameClock c;
+  c.set_frame_period(k30fps_ns);
+  const int64_t seek_ns = 1'000'000'000;
+  const int64_t next_ns = seek_ns + 6'000'000;  // 6 ms after the clipped first frame
+  c.tick(0, k30fps_ns);
+  c.tick(k30fps_ns, k30fps_ns);
+  c.reset();  // the flush of the seek
+  EXPECT_EQ(c.tick(seek_ns, next_ns - seek_ns).source, IntervalSource::None);
+  auto r = c.tick(next_ns, k30fps_ns);
+  EXPECT_EQ(r.source, IntervalSource::Duration);
+  EXPECT_EQ(r.dt_ns, k30fps_ns);
+  // Then the stamps again.
+  r = c.tick(next_ns + k30fps_ns, k30fps_ns);
+  EXPECT_EQ(r.source, IntervalSource::Pts);
+  EXPECT_EQ(r.dt_ns, k30fps_ns);
+  // A later short interval is taken as it comes (frame rates vary).
+  r = c.tick(next_ns + k30fps_ns + 20'000'000, k30fps_ns);
+  EXPECT_EQ(r.source, IntervalSource::Pts);
+  EXPECT_EQ(r.dt_ns, 20'000'000);
+
+  // Without durations: the caps period.
+  c.reset();
+  c.tick(seek_ns, kNoTimeNs);
+  r = c.tick(next_ns, kNoTimeNs);
+  EXPECT_EQ(r.source, IntervalSource::Framerate);
+  EXPECT_EQ(r.dt_ns, k30fps_ns);
+  // A whole first interval is the PTS step.
+  c.reset();
+  c.tick(seek_ns, k30fps_ns);
+  r = c.tick(seek_ns + k30fps_ns, k30fps_ns);
+  EXPECT_EQ(r.source, IntervalSource::Pts);
+  // Nothing to compare with (no duration, no rate): the step stands.
+  c.set_frame_period(kNoTimeNs);
+  c.tick(seek_ns, kNoTimeNs);
+  r = c.tick(next_ns, kNoTimeNs);
+  EXPECT_EQ(r.source, IntervalSource::Pts);
+  EXPECT_EQ(r.dt_ns, 6'000'000);
+}
