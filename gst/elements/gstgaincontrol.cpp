@@ -21,6 +21,20 @@
  * eq. (45) (arctan, beta and tau-max). Camera to device: (x, y, z) →
  * (x, −y, −z), a half turn about x, for force and torque alike.
  *
+ * Image motion reaches the laws in px/s of a frame reference-height lines
+ * tall (default 480): V·reference-height / frame height, the frame height
+ * read from the negotiated caps (video/x-raw height) at gaincontrol, which is
+ * the truth even behind a videoscale (videoscale rescales the metas). The same
+ * scene moves twice as many px/s in a frame twice as tall; without the
+ * factor the arctan law gives a 1152-line copy of a clip about 1.6 times the
+ * median force of its 576-line copy and a 4K copy about three times that of
+ * its 480-line copy. At 480 lines the factor is 1 and α = 0.01 s/px keeps the
+ * thesis's meaning (3.1.4). reference-height=0 feeds raw px/s of the frame at
+ * hand (the behaviour before the property). The motion metas keep raw px/s;
+ * only the force changes. Pose motion (metres) is never scaled. The linear
+ * law is scale-free: the factor cancels in V / Vmax(T) (a change of frame
+ * height restarts Vmax(T), as any caps change does).
+ *
  * Changing method (or any property) while playing takes effect on the next
  * buffer: that is how a user swaps controllers. Only what the motion carries
  * is rendered: image motion gives force in x and y and no torque.
@@ -43,7 +57,16 @@
 GST_DEBUG_CATEGORY_STATIC(gst_gain_control_debug);
 #define GST_CAT_DEFAULT gst_gain_control_debug
 
-enum { PROP_0, PROP_METHOD, PROP_PER_AXIS, PROP_FMAX, PROP_ALPHA, PROP_TAU_MAX, PROP_BETA };
+enum {
+  PROP_0,
+  PROP_METHOD,
+  PROP_PER_AXIS,
+  PROP_FMAX,
+  PROP_ALPHA,
+  PROP_TAU_MAX,
+  PROP_BETA,
+  PROP_REFERENCE_HEIGHT
+};
 
 // The property defaults are haptic::GainSettings{}'s (src/gain/gain_law.h),
 // the one place they live.
@@ -55,6 +78,7 @@ struct _GstGainControl {
   GstBaseTransform parent;
   haptic::GainSettings settings;      /* under the object lock */
   haptic::GainController *controller; /* streaming thread */
+  int frame_height_px;                /* streaming thread: from the caps, 0 = unknown */
   GstHapticWarnOnce warn_no_motion;   /* GObject memory is zeroed: armed */
 };
 
@@ -91,6 +115,9 @@ static void gst_gain_control_set_property(GObject *object, guint prop_id, const 
     case PROP_BETA:
       s.beta = g_value_get_double(value);
       break;
+    case PROP_REFERENCE_HEIGHT:
+      s.reference_height_px = static_cast<int>(g_value_get_uint(value));
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -122,6 +149,9 @@ static void gst_gain_control_get_property(GObject *object, guint prop_id, GValue
     case PROP_BETA:
       g_value_set_double(value, s.beta);
       break;
+    case PROP_REFERENCE_HEIGHT:
+      g_value_set_uint(value, static_cast<guint>(s.reference_height_px));
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -145,9 +175,12 @@ static GstFlowReturn gst_gain_control_transform_ip(GstBaseTransform *trans, GstB
   }
 
   // Only the components the motion carries; the rest stay zero. Pose
-  // motion (m/s, rad/s) reaches the laws in mm/s and deg/s (see gain_law.h).
+  // motion (m/s, rad/s) reaches the laws in mm/s and deg/s, image motion in
+  // px/s of a frame reference-height lines tall (see gain_law.h).
   const bool pose = motion->units == GST_HAPTIC_UNITS_METRES;
-  const double linear_scale = pose ? haptic::kPoseLinearToLaw : 1.0;
+  const double linear_scale =
+      pose ? haptic::kPoseLinearToLaw
+           : haptic::image_motion_to_law(settings.reference_height_px, self->frame_height_px);
   cv::Vec3d v(0, 0, 0), w(0, 0, 0);
   for (int i = 0; i < 3; ++i) {
     if (motion->valid & (GST_HAPTIC_DOF_X << i)) v[i] = motion->linear[i] * linear_scale;
@@ -167,6 +200,24 @@ static GstFlowReturn gst_gain_control_transform_ip(GstBaseTransform *trans, GstB
   GST_LOG_OBJECT(self, "F = (%.3f, %.3f, %.3f) N, Vmax(T) %.1f", force[0], force[1], force[2],
                  self->controller->vmax());
   return GST_FLOW_OK;
+}
+
+// The frame height image motion is measured in (video/x-raw height). A new
+// height restarts the running maxima: Vmax(T) of eq. (5) was seen in other
+// px/s (src/README.md, Conventions, State).
+static gboolean gst_gain_control_set_caps(GstBaseTransform *trans, GstCaps *incaps,
+                                          GstCaps * /*outcaps*/) {
+  GstGainControl *self = GST_GAIN_CONTROL(trans);
+  gint height = 0;
+  if (gst_caps_get_size(incaps) == 0 ||
+      !gst_structure_get_int(gst_caps_get_structure(incaps, 0), "height", &height) || height <= 0)
+    height = 0;
+  if (height != self->frame_height_px) {
+    GST_DEBUG_OBJECT(self, "frame height %d lines: running maxima start anew", height);
+    self->controller->reset();
+  }
+  self->frame_height_px = height;
+  return TRUE;
 }
 
 static gboolean gst_gain_control_sink_event(GstBaseTransform *trans, GstEvent *event) {
@@ -231,6 +282,13 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
       gobject_class, PROP_BETA,
       g_param_spec_double("beta", "Beta", "Arctan law slope β for torque (s/deg, pose motion)", 0.0,
                           1e6, defaults.beta, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_REFERENCE_HEIGHT,
+      g_param_spec_uint("reference-height", "Reference height",
+                        "Image motion reaches the laws in px/s of a frame this many lines tall, "
+                        "so a clip feels the same at any resolution (lines; 0 = px/s of the "
+                        "frame at hand)",
+                        0, 65535, static_cast<guint>(defaults.reference_height_px), flags));
 
   gst_element_class_set_static_metadata(
       element_class, "Haptic gain control", "Filter/Analyzer/Video",
@@ -242,6 +300,7 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
   trans_class->transform_ip = gst_gain_control_transform_ip;
   trans_class->transform_ip_on_passthrough = FALSE;
   trans_class->sink_event = gst_gain_control_sink_event;
+  trans_class->set_caps = gst_gain_control_set_caps;
   trans_class->start = gst_gain_control_start;
 
   GST_DEBUG_CATEGORY_INIT(gst_gain_control_debug, "gaincontrol", 0, "Haptic gain control");
@@ -250,6 +309,7 @@ static void gst_gain_control_class_init(GstGainControlClass *klass) {
 static void gst_gain_control_init(GstGainControl *self) {
   self->settings = haptic::GainSettings{};
   self->controller = new haptic::GainController();
+  self->frame_height_px = 0;
   self->warn_no_motion.arm();
   gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
 }

@@ -39,6 +39,11 @@ double linear_gain(double v, double fmax, double vmax) {
   return (fmax / vmax) * v;  // eq. (3), k of eq. (4)
 }
 
+double image_motion_to_law(int reference_height_px, int frame_height_px) {
+  if (reference_height_px <= 0 || frame_height_px <= 0) return 1.0;
+  return static_cast<double>(reference_height_px) / frame_height_px;
+}
+
 double RunningVmax::update(double speed) {
   if (std::isfinite(speed) && speed > vmax_) vmax_ = speed;  // eq. (5)
   return vmax_;

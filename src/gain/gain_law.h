@@ -53,7 +53,25 @@ struct GainSettings {
   double alpha = 0.01;       // s/px (image motion) or s/mm (pose motion), α of eq. (7)/(44)
   double tau_max_nm = 0.05;  // N·m, τmax of eq. (39)/(45)
   double beta = 0.01;        // s/deg, β of eq. (45)
+  // lines; image motion reaches the laws in px/s of a frame this tall
+  // (image_motion_to_law below); 0 = px/s of the frame at hand.
+  int reference_height_px = 480;
 };
+
+// Image motion in px/s of the frame at hand → px/s of a frame
+// reference_height_px lines tall: the factor reference_height_px /
+// frame_height_px. The same scene moves twice as many px/s in a frame twice
+// as tall, so without it the arctan law of eq. (7) gives a 4K copy of a film
+// about three times the force of its 480-line copy (α·V grows with the
+// height). The thesis chose α = 0.01 s/px by feel at 200 and 400 px/s
+// (3.1.4, Fig. 12) without naming its frame size; 480 lines (VGA, the
+// usual camera and SD video of its time) is the default, where the factor is
+// exactly 1 and α keeps the thesis's meaning.
+// The factor is 1 (raw px/s) when reference_height_px is 0 (or negative) or
+// the frame height is unknown (≤ 0). Pose motion (m/s) is not image motion
+// and is never scaled. The linear law (eq. (3)–(5)) is scale-free: the
+// factor cancels in V / Vmax(T) while the frame height stays the same.
+double image_motion_to_law(int reference_height_px, int frame_height_px);
 
 // Vector gain controller with the state the linear law needs: separate
 // running maxima for linear and angular velocity (eq. (40) and (41)).

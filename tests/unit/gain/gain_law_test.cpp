@@ -145,3 +145,48 @@ TEST(CameraToDevice, ImageDownIsDeviceDown) {
   const cv::Vec3d d = haptic::camera_to_device({3, 4, 5});
   EXPECT_EQ(d, cv::Vec3d(3, -4, -5));
 }
+
+TEST(ImageMotionToLaw, IsReferenceHeightOverFrameHeight) {
+  using haptic::image_motion_to_law;
+  EXPECT_EQ(GainSettings{}.reference_height_px, 480);
+  EXPECT_DOUBLE_EQ(image_motion_to_law(480, 480), 1.0);  // the default is identity at 480 lines
+  EXPECT_DOUBLE_EQ(image_motion_to_law(480, 240), 2.0);
+  EXPECT_DOUBLE_EQ(image_motion_to_law(480, 960), 0.5);
+  EXPECT_DOUBLE_EQ(image_motion_to_law(480, 576), 480.0 / 576.0);
+  EXPECT_DOUBLE_EQ(image_motion_to_law(720, 2160), 1.0 / 3.0);
+}
+
+TEST(ImageMotionToLaw, ZeroReferenceOrUnknownHeightIsRawPixels) {
+  using haptic::image_motion_to_law;
+  EXPECT_EQ(image_motion_to_law(0, 1080), 1.0);   // reference-height=0: px/s of the frame at hand
+  EXPECT_EQ(image_motion_to_law(-5, 1080), 1.0);  // nonsense reference: raw
+  EXPECT_EQ(image_motion_to_law(480, 0), 1.0);    // caps without a height
+  EXPECT_EQ(image_motion_to_law(480, -1), 1.0);
+}
+
+TEST(ImageMotionToLaw, SameSceneGivesSameArctanForceAtAnyHeight) {
+  // A pan across a fifth of the frame height per second, seen at three sizes.
+  GainSettings s;
+  const double f480 = cv::norm(GainController().force({0.2 * 480, 0, 0}, s));
+  for (int h : {240, 576, 960, 2160}) {
+    const double v_px_s = 0.2 * h;
+    const double scaled = v_px_s * haptic::image_motion_to_law(s.reference_height_px, h);
+    EXPECT_NEAR(cv::norm(GainController().force({scaled, 0, 0}, s)), f480, 1e-12) << h;
+    // Raw px/s: the taller frame feels stronger, the thing the factor removes.
+    const double raw = cv::norm(GainController().force({v_px_s, 0, 0}, s));
+    if (h > 480) EXPECT_GT(raw, f480 * 1.05) << h;
+    if (h < 480) EXPECT_LT(raw, f480 * 0.95) << h;
+  }
+}
+
+TEST(ImageMotionToLaw, LinearLawIsScaleFreeInSizeAndDirection) {
+  // F = (Fmax / Vmax(T))·V: a constant factor on every V cancels.
+  GainSettings s;
+  s.law = GainLaw::Linear;
+  GainController raw, scaled;
+  const double k = haptic::image_motion_to_law(480, 1152);
+  for (const cv::Vec3d v : {cv::Vec3d(30, -40, 0), cv::Vec3d(-10, 5, 0), cv::Vec3d(60, 80, 0)}) {
+    const cv::Vec3d a = raw.force(v, s), b = scaled.force(v * k, s);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], b[i], 1e-12);
+  }
+}
