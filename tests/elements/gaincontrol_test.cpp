@@ -31,6 +31,8 @@ TEST(GainControl, PropertyDefaultsAreGainSettingsDefaults) {
   EXPECT_DOUBLE_EQ(default_double("alpha"), 0.01);
   EXPECT_DOUBLE_EQ(default_double("tau-max"), 0.05);
   EXPECT_DOUBLE_EQ(default_double("beta"), 0.01);
+  EXPECT_EQ(G_PARAM_SPEC_UINT(g_object_class_find_property(k, "reference-height"))->default_value,
+            480u);
   EXPECT_FALSE(G_PARAM_SPEC_BOOLEAN(g_object_class_find_property(k, "per-axis"))->default_value);
   EXPECT_EQ(G_PARAM_SPEC_ENUM(g_object_class_find_property(k, "method"))->default_value,
             GST_HAPTIC_LAW_ARCTAN);
@@ -46,6 +48,9 @@ TEST(GainControl, PropertyDefaultsAreGainSettingsDefaults) {
   EXPECT_DOUBLE_EQ(beta, default_double("beta"));
   EXPECT_FALSE(per_axis);
   EXPECT_EQ(method, GST_HAPTIC_LAW_ARCTAN);
+  guint reference_height = 0;
+  g_object_get(e, "reference-height", &reference_height, nullptr);
+  EXPECT_EQ(reference_height, 480u);
   // The blurbs say the units the laws see: s/px or s/mm for α, s/deg for β.
   const std::string alpha_blurb = g_param_spec_get_blurb(g_object_class_find_property(k, "alpha"));
   EXPECT_NE(alpha_blurb.find("s/px"), std::string::npos) << alpha_blurb;
@@ -57,7 +62,7 @@ TEST(GainControl, PropertyDefaultsAreGainSettingsDefaults) {
 
 TEST(GainControl, ArctanByDefaultImageYIsDeviceMinusY) {
   GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol fmax=2");
-  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   // 30 px right, 40 px down in 0.25 s: V = (120, 160) px/s, |V| = 200.
   gst_harness_push(hh, buffer_with_tracks({{0, 0, 30, 40}}, GST_SECOND / 4));
   GstBuffer *out = gst_harness_pull(hh);
@@ -76,7 +81,7 @@ TEST(GainControl, ArctanByDefaultImageYIsDeviceMinusY) {
 
 TEST(GainControl, MethodSwapTakesEffectOnNextBufferAndFlushResetsVmax) {
   GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol name=g fmax=1");
-  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   GstElement *g = gst_harness_find_element(hh, "gaincontrol");
   auto push = [&](float dx) {
     gst_harness_push(hh, buffer_with_tracks({{0, 0, dx, 0}}, GST_SECOND));
@@ -107,7 +112,7 @@ TEST(GainControl, MethodSwapTakesEffectOnNextBufferAndFlushResetsVmax) {
 
 TEST(GainControl, NoMotionLinearGivesZeroNotNaN) {
   GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol method=linear");
-  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   for (int i = 0; i < 3; ++i) {
     gst_harness_push(hh, buffer_with_tracks({{1, 1, 1, 1}, {2, 2, 2, 2}}, kFrame));
     GstBuffer *out = gst_harness_pull(hh);
@@ -139,4 +144,133 @@ TEST(Chain, PanGivesForceOfTheRightDirectionAndSize) {
     gst_buffer_unref(out);
   }
   gst_harness_teardown(hh);
+}
+
+namespace {
+
+// One buffer of image motion through flowvelocity ! gaincontrol <props> with
+// frames `height` lines tall (4:3): a single track moving (dx, dy) px in dt.
+// Returns the force (N, device frame). flowvelocity never maps the buffer, so
+// the caps alone say the frame size.
+cv::Vec3d force_at_height(int height, const std::string &props, float dx, float dy,
+                          GstClockTime dt = GST_SECOND / 4) {
+  GstHarness *hh = gst_harness_new_parse(("flowvelocity ! gaincontrol " + props).c_str());
+  gst_harness_set_src_caps_str(hh,
+                               caps_string(GST_VIDEO_FORMAT_GRAY8, height * 4 / 3, height).c_str());
+  gst_harness_push(hh, buffer_with_tracks({{0, 0, dx, dy}}, dt));
+  GstBuffer *out = gst_harness_pull(hh);
+  cv::Vec3d f(NAN, NAN, NAN);
+  if (const GstHapticForceMeta *m = gst_buffer_get_haptic_force_meta(out))
+    f = cv::Vec3d(m->force[0], m->force[1], m->force[2]);
+  // The motion meta still carries raw px/s of this frame.
+  const GstHapticMotionMeta *motion = gst_buffer_get_haptic_motion_meta(out);
+  EXPECT_NE(motion, nullptr);
+  if (motion) EXPECT_NEAR(motion->linear[0], dx * GST_SECOND / static_cast<double>(dt), 1e-3);
+  gst_buffer_unref(out);
+  gst_harness_teardown(hh);
+  return f;
+}
+
+}  // namespace
+
+TEST(GainControl, SameSceneMotionFeelsTheSameAtAnyFrameHeight) {
+  // The same scene motion (a fifth of the frame height right and a tenth down
+  // in 0.25 s) at 240, 480 and 960 lines: px/s double with the height, the
+  // force does not.
+  const cv::Vec3d f480 = force_at_height(480, "fmax=2", 0.2f * 480, 0.1f * 480);
+  // At 480 lines the factor is 1: the thesis's α on raw px/s.
+  const double v480 = std::hypot(0.2 * 480, 0.1 * 480) * 4;
+  EXPECT_NEAR(cv::norm(f480), arctan_law(v480, 2.0, 0.01), 1e-9);
+  for (int h : {240, 960}) {
+    const cv::Vec3d f = force_at_height(h, "fmax=2", 0.2f * h, 0.1f * h);
+    EXPECT_NEAR(cv::norm(f), cv::norm(f480), 0.01 * cv::norm(f480)) << h << " lines";
+    EXPECT_NEAR(f[0], f480[0], 0.01 * cv::norm(f480)) << h << " lines";
+    EXPECT_NEAR(f[1], f480[1], 0.01 * cv::norm(f480)) << h << " lines";
+  }
+}
+
+TEST(GainControl, ReferenceHeightZeroRendersRawPixelsPerSecond) {
+  // reference-height=0: the law sees px/s of the frame at hand, so the
+  // taller copy of the same scene feels stronger ...
+  const cv::Vec3d f240 = force_at_height(240, "reference-height=0", 0.2f * 240, 0);
+  const cv::Vec3d f960 = force_at_height(960, "reference-height=0", 0.2f * 960, 0);
+  EXPECT_NEAR(f240[0], arctan_law(0.2 * 240 * 4, 2.0, 0.01), 1e-9);
+  EXPECT_NEAR(f960[0], arctan_law(0.2 * 960 * 4, 2.0, 0.01), 1e-9);
+  EXPECT_GT(f960[0], 1.5 * f240[0]);
+  // ... and, where atan is still linear (small α), force is proportional to
+  // px/s: four times the px/s, four times the force.
+  const cv::Vec3d s240 = force_at_height(240, "reference-height=0 alpha=0.00001", 0.2f * 240, 0);
+  const cv::Vec3d s960 = force_at_height(960, "reference-height=0 alpha=0.00001", 0.2f * 960, 0);
+  ASSERT_GT(s240[0], 0.0);
+  EXPECT_NEAR(s960[0] / s240[0], 4.0, 0.01 * 4.0);
+  // With the default the small-α forces agree instead.
+  const cv::Vec3d d240 = force_at_height(240, "alpha=0.00001", 0.2f * 240, 0);
+  const cv::Vec3d d960 = force_at_height(960, "alpha=0.00001", 0.2f * 960, 0);
+  EXPECT_NEAR(d960[0] / d240[0], 1.0, 0.01);
+}
+
+TEST(GainControl, LinearLawIsUnaffectedByTheReferenceHeight) {
+  // F = (Fmax / Vmax(T))·V is scale-free: on a 960-line frame the default and
+  // reference-height=0 give the same force, direction and size.
+  for (const char *ref : {"", "reference-height=0"}) {
+    GstHarness *hh = gst_harness_new_parse(
+        (std::string("flowvelocity ! gaincontrol method=linear fmax=1 ") + ref).c_str());
+    gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 1280, 960).c_str());
+    const std::vector<std::array<float, 2>> moves = {{30, -40}, {-15, 20}, {6, 8}};
+    const std::vector<std::array<double, 2>> want = {{0.6, 0.8}, {-0.3, -0.4}, {0.12, -0.16}};
+    for (size_t i = 0; i < moves.size(); ++i) {
+      gst_harness_push(hh, buffer_with_tracks({{0, 0, moves[i][0], moves[i][1]}}, GST_SECOND));
+      GstBuffer *out = gst_harness_pull(hh);
+      const GstHapticForceMeta *f = gst_buffer_get_haptic_force_meta(out);
+      ASSERT_NE(f, nullptr);
+      EXPECT_NEAR(f->force[0], want[i][0], 1e-9) << ref << " step " << i;
+      EXPECT_NEAR(f->force[1], want[i][1], 1e-9) << ref << " step " << i;  // image y → device −y
+      gst_buffer_unref(out);
+    }
+    gst_harness_teardown(hh);
+  }
+}
+
+TEST(GainControl, ReferenceHeightChangeWhilePlayingTakesEffectOnNextBuffer) {
+  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol fmax=1");
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 1280, 960).c_str());
+  GstElement *g = gst_harness_find_element(hh, "gaincontrol");
+  auto push = [&]() {
+    gst_harness_push(hh, buffer_with_tracks({{0, 0, 200, 0}}, GST_SECOND));  // 200 px/s
+    GstBuffer *out = gst_harness_pull(hh);
+    const double fx = gst_buffer_get_haptic_force_meta(out)->force[0];
+    gst_buffer_unref(out);
+    return fx;
+  };
+  EXPECT_NEAR(push(), arctan_law(100, 1, 0.01), 1e-9);  // 200 px/s of 960 lines = 100 of 480
+  g_object_set(g, "reference-height", 0u, nullptr);
+  EXPECT_NEAR(push(), arctan_law(200, 1, 0.01), 1e-9);
+  g_object_set(g, "reference-height", 1920u, nullptr);
+  EXPECT_NEAR(push(), arctan_law(400, 1, 0.01), 1e-9);
+  guint ref = 0;
+  g_object_get(g, "reference-height", &ref, nullptr);
+  EXPECT_EQ(ref, 1920u);
+  gst_object_unref(g);
+  gst_harness_teardown(hh);
+}
+
+TEST(GainControl, PoseMotionIsNotScaledByTheFrameHeight) {
+  // Metres are not pixels: 0.05 m/s on a 960-line frame is 50 mm/s to the law
+  // whatever the reference height.
+  for (const char *ref : {"", "reference-height=0"}) {
+    GstHarness *hh = gst_harness_new_parse((std::string("gaincontrol fmax=1 ") + ref).c_str());
+    gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 1280, 960).c_str());
+    GstBuffer *in = gst_buffer_new_allocate(nullptr, 16, nullptr);
+    GstHapticMotionMeta *m = gst_buffer_add_haptic_motion_meta(in);
+    m->linear[0] = 0.05;
+    m->valid = GST_HAPTIC_DOF_X;
+    m->units = GST_HAPTIC_UNITS_METRES;
+    gst_harness_push(hh, in);
+    GstBuffer *out = gst_harness_pull(hh);
+    const GstHapticForceMeta *f = gst_buffer_get_haptic_force_meta(out);
+    ASSERT_NE(f, nullptr);
+    EXPECT_NEAR(f->force[0], arctan_law(50, 1, 0.01), 1e-9) << ref;
+    gst_buffer_unref(out);
+    gst_harness_teardown(hh);
+  }
 }
