@@ -165,7 +165,9 @@ cv::Vec3d force_at_height(int height, const std::string &props, float dx, float 
   // The motion meta still carries raw px/s of this frame.
   const GstHapticMotionMeta *motion = gst_buffer_get_haptic_motion_meta(out);
   EXPECT_NE(motion, nullptr);
-  if (motion) EXPECT_NEAR(motion->linear[0], dx * GST_SECOND / static_cast<double>(dt), 1e-3);
+  if (motion) {
+    EXPECT_NEAR(motion->linear[0], dx * GST_SECOND / static_cast<double>(dt), 1e-3);
+  }
   gst_buffer_unref(out);
   gst_harness_teardown(hh);
   return f;
@@ -196,7 +198,7 @@ TEST(GainControl, ReferenceHeightZeroRendersRawPixelsPerSecond) {
   const cv::Vec3d f960 = force_at_height(960, "reference-height=0", 0.2f * 960, 0);
   EXPECT_NEAR(f240[0], arctan_law(0.2 * 240 * 4, 2.0, 0.01), 1e-9);
   EXPECT_NEAR(f960[0], arctan_law(0.2 * 960 * 4, 2.0, 0.01), 1e-9);
-  EXPECT_GT(f960[0], 1.5 * f240[0]);
+  EXPECT_GT(f960[0], 1.25 * f240[0]);  // atan(7.68) against atan(1.92)
   // ... and, where atan is still linear (small α), force is proportional to
   // px/s: four times the px/s, four times the force.
   const cv::Vec3d s240 = force_at_height(240, "reference-height=0 alpha=0.00001", 0.2f * 240, 0);

@@ -174,8 +174,11 @@ TEST(ImageMotionToLaw, SameSceneGivesSameArctanForceAtAnyHeight) {
     EXPECT_NEAR(cv::norm(GainController().force({scaled, 0, 0}, s)), f480, 1e-12) << h;
     // Raw px/s: the taller frame feels stronger, the thing the factor removes.
     const double raw = cv::norm(GainController().force({v_px_s, 0, 0}, s));
-    if (h > 480) EXPECT_GT(raw, f480 * 1.05) << h;
-    if (h < 480) EXPECT_LT(raw, f480 * 0.95) << h;
+    if (h > 480) {
+      EXPECT_GT(raw, f480 * 1.05) << h;
+    } else {
+      EXPECT_LT(raw, f480 * 0.95) << h;
+    }
   }
 }
 
@@ -185,7 +188,7 @@ TEST(ImageMotionToLaw, LinearLawIsScaleFreeInSizeAndDirection) {
   s.law = GainLaw::Linear;
   GainController raw, scaled;
   const double k = haptic::image_motion_to_law(480, 1152);
-  for (const cv::Vec3d v : {cv::Vec3d(30, -40, 0), cv::Vec3d(-10, 5, 0), cv::Vec3d(60, 80, 0)}) {
+  for (const cv::Vec3d &v : {cv::Vec3d(30, -40, 0), cv::Vec3d(-10, 5, 0), cv::Vec3d(60, 80, 0)}) {
     const cv::Vec3d a = raw.force(v, s), b = scaled.force(v * k, s);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], b[i], 1e-12);
   }
