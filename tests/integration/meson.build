@@ -11,3 +11,9 @@ test('integration-scripts', find_program('scripts_test.sh'),
 # hapticgen end to end.
 test('integration-hapticgen', find_program('hapticgen_test.sh'), args : [hapticgen],
   env : test_env, suite : 'integration', timeout : 120)
+
+# The same scene at three frame heights feels the same (gaincontrol's reference-height).
+integration_resolution = executable('integration-resolution', 'resolution_test.cpp',
+  dependencies : [gst_dep, dependency('gtest', main : false)])
+test('integration-resolution', integration_resolution, args : [hapticgen], env : test_env,
+  suite : 'integration', timeout : 300, depends : [gsthaptic], is_parallel : false)

@@ -160,7 +160,9 @@ TEST(Pipeline2Dof, MetadataSurvivesVideoscaleInThePipeline) {
   ASSERT_TRUE(r.eos) << r.error;
   ASSERT_GE(r.velocities_px_s.size(), 15u);
   EXPECT_NEAR(r.velocities_px_s.back()[0], 50.0, 1.0);
-  EXPECT_NEAR(r.rows.back().f[0], arctan_law(50.0, 2.0, 0.01), 0.02);
+  // gaincontrol's caps say 240 lines: 50 px/s there is 100 px/s of its
+  // 480-line reference height (the reference-height property).
+  EXPECT_NEAR(r.rows.back().f[0], arctan_law(50.0 * 480 / 240, 2.0, 0.01), 0.02);
 }
 
 TEST(Pipeline2Dof, NoMotionGivesZeroForceNeverNaN) {
