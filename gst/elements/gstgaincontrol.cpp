@@ -25,15 +25,15 @@
  * tall (default 480): V·reference-height / frame height, the frame height
  * read from the negotiated caps (video/x-raw height) at gaincontrol, which is
  * the truth even behind a videoscale (videoscale rescales the metas). The same
- * scene moves twice as many px/s in a frame twice as tall; without the
- * factor the arctan law gives a 1152-line copy of a clip about 1.6 times the
- * median force of its 576-line copy and a 4K copy about three times that of
- * its 480-line copy. At 480 lines the factor is 1 and α = 0.01 s/px keeps the
+ * scene moves twice as many px/s in a frame twice as tall; on raw px/s the
+ * arctan law made a copy four times as tall feel three times as strong
+ * (OpenCV's street-scene sample at 288 and 1152 lines: median |F| 0.14 N
+ * against 0.41 N). At 480 lines the factor is 1 and α = 0.01 s/px keeps the
  * thesis's meaning (3.1.4). reference-height=0 feeds raw px/s of the frame at
  * hand (the behaviour before the property). The motion metas keep raw px/s;
  * only the force changes. Pose motion (metres) is never scaled. The linear
  * law is scale-free: the factor cancels in V / Vmax(T) (a change of frame
- * height restarts Vmax(T), as any caps change does).
+ * height restarts Vmax(T), which was seen in the old px/s).
  *
  * Changing method (or any property) while playing takes effect on the next
  * buffer: that is how a user swaps controllers. Only what the motion carries
