@@ -37,7 +37,9 @@ class GainElement {
     }
     gst_util_set_object_arg(G_OBJECT(h_->element), "method", method);
     g_object_set(h_->element, "alpha", alpha, "fmax", kFmaxN, nullptr);
-    gst_harness_set_src_caps_str(h_, "video/x-raw,format=GRAY8,width=16,height=16,framerate=30/1");
+    // 480 lines: gaincontrol's reference-height, where px/s reach the law unscaled.
+    gst_harness_set_src_caps_str(h_,
+                                 "video/x-raw,format=GRAY8,width=640,height=480,framerate=30/1");
   }
   ~GainElement() { gst_harness_teardown(h_); }
   GainElement(const GainElement &) = delete;
