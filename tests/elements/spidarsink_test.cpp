@@ -262,7 +262,8 @@ TEST(SpidarSink, RecordsOneRowPerBufferAndZeroesOnEos) {
           "location=") +
       path;
   GstHarness *hh = gst_harness_new_parse(launch.c_str());
-  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4).c_str());
+  // 480 lines: gaincontrol's reference height, the px/s reach the law as they are.
+  gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   GstElement *sink = gst_harness_find_element(hh, "spidarsink");
   for (int i = 0; i < 5; ++i) {
     GstBuffer *b = buffer_with_tracks({{0, 0, 3, -4}}, kFrame);

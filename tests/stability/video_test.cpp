@@ -32,7 +32,10 @@ std::string g_hapticgen;
 
 constexpr GstClockTime kFrame = GST_SECOND / 30;
 constexpr double kFmaxN = 2.0;
-const char *const kChain = "featuretrack ! flowvelocity ! gaincontrol fmax=2";
+// reference-height=0: the tests here check the tracker and the time line
+// against px/s of the frame at hand (the reference height has its own tests
+// in tests/elements/gaincontrol_test.cpp and tests/integration).
+const char *const kChain = "featuretrack ! flowvelocity ! gaincontrol fmax=2 reference-height=0";
 
 // The arctan law on |V| with the direction kept (gaincontrol's default),
 // image velocity in px/s to device force in N: eq. (7), written out here.
@@ -403,8 +406,10 @@ TEST(Video, Strobe) {
   const synth::SceneRenderer scene = pan_scene(320, 240);
   for (const char *law : {"arctan", "linear"}) {
     SCOPED_TRACE(law);
-    Chain c(std::string("featuretrack ! flowvelocity ! gaincontrol fmax=2 method=") + law,
-            caps_string(GST_VIDEO_FORMAT_GRAY8, 320, 240));
+    Chain c(
+        std::string("featuretrack ! flowvelocity ! gaincontrol fmax=2 reference-height=0 method=") +
+            law,
+        caps_string(GST_VIDEO_FORMAT_GRAY8, 320, 240));
     int i = 0;
     for (; i < 10; ++i) {
       GstBuffer *out = push_flat(c, 320, 240, i % 2 ? 255 : 0, i * kFrame);
