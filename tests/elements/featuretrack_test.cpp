@@ -279,6 +279,7 @@ struct Tracker {
   GstHarness *h;
   Tracker(const char *props, int w, int h_px, int fps_n = 30) {
     element = gst_element_factory_make("featuretrack", nullptr);
+    gst_object_ref_sink(element);     // the harness takes a reference of its own
     std::istringstream words(props);  // "name=value name=value", as gst-launch takes them
     for (std::string kv; words >> kv;)
       gst_util_set_object_arg(G_OBJECT(element), kv.substr(0, kv.find('=')).c_str(),
@@ -289,7 +290,11 @@ struct Tracker {
     gst_harness_set_src_caps_str(h, caps_string(GST_VIDEO_FORMAT_GRAY8, w, h_px, fps_n).c_str());
   }
   ~Tracker() {
+    // Messages nobody popped hold the element, which holds the bus; the
+    // harness took its own reference to the element.
+    gst_bus_set_flushing(bus, TRUE);
     gst_harness_teardown(h);
+    gst_object_unref(element);
     gst_object_unref(bus);
   }
   // Warnings posted since the last call, their texts joined.
