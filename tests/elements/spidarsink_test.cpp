@@ -93,7 +93,11 @@ TEST(SpidarSinkSim, ServoRendersTheTargetAndEndsAtMinimumTension) {
   gchar *dump = gst_structure_to_string(s);
   std::printf("mid-run stats: %s\n", dump);
   g_free(dump);
-  EXPECT_GT(get_double(s, "rate-hz"), 990.0);
+  // The schedule's arithmetic is exact (tests/unit/spidar, TickSchedule);
+  // here a real thread on a shared machine: a stall of more than ten periods
+  // (seen under ASan on a 2-core CI machine: 989 Hz) restarts the schedule
+  // and loses those ticks, so the bound is 2.5 %, not the schedule's 0.1 %.
+  EXPECT_GT(get_double(s, "rate-hz"), 975.0);
   EXPECT_LT(get_double(s, "rate-hz"), 1010.0);
   guint64 ticks = 0;
   gst_structure_get_uint64(s, "ticks", &ticks);
