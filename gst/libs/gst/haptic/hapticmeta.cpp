@@ -83,6 +83,7 @@ gboolean motion_init(GstMeta *meta, gpointer, GstBuffer *) {
   m->n_samples = 0;
   m->roi = GstHapticRect{0, 0, 0, 0};
   m->dt = GST_CLOCK_TIME_NONE;
+  m->confidence = 1.0;
   return TRUE;
 }
 

@@ -104,6 +104,11 @@ typedef struct {
   guint n_samples;   /* features (or points) behind the estimate */
   GstHapticRect roi; /* px */
   GstClockTime dt;   /* ns over which it was measured, or GST_CLOCK_TIME_NONE */
+  /* How much of the estimate to trust, 0..1 (1 unless the producer says
+   * less: few inliers, a wide spread, a shot cut). gaincontrol scales the
+   * felt force by it; 0 with valid bits set means "measured, but nothing
+   * to feel". */
+  gdouble confidence;
 } GstHapticMotionMeta;
 
 GType gst_haptic_motion_meta_api_get_type(void);
