@@ -318,8 +318,12 @@ TEST(BadInput, HapticplayFileWithoutVideoFrameExitsTwoSayingWhy) {
   const std::string truncated = read_bytes(pan_file()).substr(0, 2000);
   const std::string audio_only =
       encode("audio.wav", "audiotestsrc num-buffers=20 ! wavenc ! filesink location=");
-  // DivX 5 in AVI: the container is known, a decoder for the video is not
-  // installed here (no gst-libav), so decodebin posts missing-plugin.
+  // DivX 5 in AVI: the container is known, a decoder for the video is not,
+  // so decodebin posts missing-plugin. gst-libav's avdec_mpeg4 would decode
+  // it (the report installs gst-libav for the opencv-doc clips): the tools
+  // run with its rank at NONE, which decodebin does not pick (GStreamer's
+  // GST_PLUGIN_FEATURE_RANK, read by gst_init).
+  g_setenv("GST_PLUGIN_FEATURE_RANK", "avdec_mpeg4:NONE", TRUE);
   const std::string undecodable = encode(
       "divx.avi",
       "videotestsrc num-buffers=10 ! video/x-raw,width=64,height=48,framerate=10/1 ! jpegenc ! "
@@ -356,6 +360,7 @@ TEST(BadInput, HapticplayFileWithoutVideoFrameExitsTwoSayingWhy) {
     if (c.path != ::testing::TempDir()) g_unlink(c.path.c_str());
   }
   g_unlink(csv.c_str());
+  g_unsetenv("GST_PLUGIN_FEATURE_RANK");
 }
 
 int main(int argc, char **argv) {
