@@ -54,6 +54,7 @@
 #include "gstpositpose.h"
 
 #include <gst/haptic/hapticmeta.h>
+#include <gst/video/video.h>
 
 #include <algorithm>
 #include <memory>
@@ -62,8 +63,10 @@
 #include <gst/haptic/hapticwarn-private.h>
 #include "motion/frame_clock.h"
 #include "pose/euler.h"
+#include "pose/one_euro_filter.h"
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"
+#include "pose/track_reacquirer.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_posit_pose_debug);
 #define GST_CAT_DEFAULT gst_posit_pose_debug
@@ -79,7 +82,16 @@ enum {
   PROP_FOCAL_LENGTH,
   PROP_PRINCIPAL_POINT_X,
   PROP_PRINCIPAL_POINT_Y,
+  PROP_MAX_RESIDUAL,
+  PROP_REACQUIRE,
+  PROP_LINEAR_MIN_CUTOFF,
+  PROP_LINEAR_BETA,
+  PROP_ANGULAR_MIN_CUTOFF,
+  PROP_ANGULAR_BETA,
 };
+
+constexpr double kLinearMinCutoffHz = 2.0, kLinearBeta = 20.0;   // Hz, Hz·s²/m
+constexpr double kAngularMinCutoffHz = 2.0, kAngularBeta = 0.5;  // Hz, Hz·s²/rad
 
 // The properties, with their defaults: the estimator's and the velocity's
 // from src/pose; the camera overrides (0 or negative: the model file's, else
@@ -89,6 +101,11 @@ struct PositPoseSettings {
   pose::AngularVelocityMode angular = pose::PoseVelocityOptions().angular;
   double focal_length_px = 0.0;
   double principal_point_x_px = -1.0, principal_point_y_px = -1.0;
+  bool reacquire = true;
+  // The 1€ filters on the velocity (src/pose/one_euro_filter.h); defaults
+  // measured on the generated cube, src/pose/README.md "Velocity you can feel".
+  pose::OneEuroOptions linear_filter{kLinearMinCutoffHz, kLinearBeta, 1.0};
+  pose::OneEuroOptions angular_filter{kAngularMinCutoffHz, kAngularBeta, 1.0};
 };
 
 struct PositPoseState {
@@ -96,6 +113,13 @@ struct PositPoseState {
   bool model_loaded = false;
   std::unique_ptr<pose::PoseEstimator> estimator;  // made at caps, with the camera
   pose::PoseVelocityEstimator velocity;
+  std::unique_ptr<pose::TrackReacquirer> reacquirer;  // made at start, one row per model point
+  pose::OneEuroFilter3 linear_filter, angular_filter;
+  GstVideoInfo info;  // the caps, to find the luma plane for re-acquisition
+  bool info_ok = false;
+  cv::Mat kept_luma;                  // luma of RGB formats, reused
+  std::vector<int> track_of_row;      // index in the tracks meta, or -1
+  std::vector<GstHapticTrack> grown;  // the meta's tracks and re-acquired rows it lacks
   // Δt from this element's own clock on the buffers' stamps, not from the
   // tracks meta's dt. Both are the same policy (featuretrack runs a
   // FrameClock on the same buffers and caps, and its dt is this clock's),
@@ -108,7 +132,7 @@ struct PositPoseState {
   // a frame comes without it (files_differ: until the next start).
   std::vector<pose::SeededPoint> seeded;  // first-frame points, for check_model_points
   GstHapticWarnOnce no_tracks, too_few, degenerate, behind_camera, solver_failed, fallback,
-      unknown_ids, no_time, files_differ;
+      unknown_ids, no_time, files_differ, no_luma;
 };
 
 struct _GstPositPose {
@@ -200,6 +224,9 @@ static void reset_state(GstPositPose *self, const char *why) {
   GST_DEBUG_OBJECT(self, "pose and velocity start anew: %s", why);
   PositPoseState *st = self->state;
   if (st->estimator) st->estimator->reset();
+  if (st->reacquirer) st->reacquirer->reset();
+  st->linear_filter.reset();
+  st->angular_filter.reset();
   st->velocity.reset();
   st->clock.reset();
 }
@@ -233,6 +260,24 @@ static void gst_posit_pose_set_property(GObject *object, guint prop_id, const GV
       break;
     case PROP_PRINCIPAL_POINT_Y:
       s.principal_point_y_px = g_value_get_double(value);
+      break;
+    case PROP_MAX_RESIDUAL:
+      s.estimator.max_residual_px = g_value_get_double(value);
+      break;
+    case PROP_REACQUIRE:
+      s.reacquire = g_value_get_boolean(value);
+      break;
+    case PROP_LINEAR_MIN_CUTOFF:
+      s.linear_filter.min_cutoff_hz = g_value_get_double(value);
+      break;
+    case PROP_LINEAR_BETA:
+      s.linear_filter.beta = g_value_get_double(value);
+      break;
+    case PROP_ANGULAR_MIN_CUTOFF:
+      s.angular_filter.min_cutoff_hz = g_value_get_double(value);
+      break;
+    case PROP_ANGULAR_BETA:
+      s.angular_filter.beta = g_value_get_double(value);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -270,6 +315,24 @@ static void gst_posit_pose_get_property(GObject *object, guint prop_id, GValue *
     case PROP_PRINCIPAL_POINT_Y:
       g_value_set_double(value, s.principal_point_y_px);
       break;
+    case PROP_MAX_RESIDUAL:
+      g_value_set_double(value, s.estimator.max_residual_px);
+      break;
+    case PROP_REACQUIRE:
+      g_value_set_boolean(value, s.reacquire);
+      break;
+    case PROP_LINEAR_MIN_CUTOFF:
+      g_value_set_double(value, s.linear_filter.min_cutoff_hz);
+      break;
+    case PROP_LINEAR_BETA:
+      g_value_set_double(value, s.linear_filter.beta);
+      break;
+    case PROP_ANGULAR_MIN_CUTOFF:
+      g_value_set_double(value, s.angular_filter.min_cutoff_hz);
+      break;
+    case PROP_ANGULAR_BETA:
+      g_value_set_double(value, s.angular_filter.beta);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -286,6 +349,7 @@ static void warn_about_pose(GstPositPose *self, const pose::PoseEstimate &e, gui
   GstHapticWarnOnce *now = nullptr;
   switch (e.status) {
     case pose::PoseStatus::Ok:
+    case pose::PoseStatus::Jumped:  // one frame without a pose, by design: no warning
       break;
     case pose::PoseStatus::TooFewPoints:
       now = &st->too_few;
@@ -378,6 +442,120 @@ static void check_model_points(GstPositPose *self, const GstHapticTracksMeta *tr
   }
 }
 
+/* A CV_8UC1 view of the frame's luma, for re-acquisition: the Y plane of
+ * GRAY8 and the 8-bit planar and semi-planar YUV formats in place, RGB in
+ * any channel order by the BT.601 weights into a kept buffer; empty for
+ * other formats (re-acquisition then waits for a format it can read). */
+static cv::Mat luma_of(PositPoseState *st, GstVideoFrame *frame) {
+  const GstVideoFormatInfo *finfo = frame->info.finfo;
+  if (GST_VIDEO_FORMAT_INFO_DEPTH(finfo, 0) != 8) return cv::Mat();
+  const cv::Size size(GST_VIDEO_FRAME_COMP_WIDTH(frame, 0), GST_VIDEO_FRAME_COMP_HEIGHT(frame, 0));
+  const int stride = GST_VIDEO_FRAME_COMP_STRIDE(frame, 0);
+  const int pstride = GST_VIDEO_FRAME_COMP_PSTRIDE(frame, 0);
+  if (GST_VIDEO_FORMAT_INFO_IS_RGB(finfo)) {
+    auto comp = [frame](int c) {
+      return static_cast<const guint8 *>(GST_VIDEO_FRAME_COMP_DATA(frame, c));
+    };
+    const guint8 *r = comp(GST_VIDEO_COMP_R), *g = comp(GST_VIDEO_COMP_G),
+                 *b = comp(GST_VIDEO_COMP_B);
+    st->kept_luma.create(size, CV_8UC1);  // no allocation once grown
+    for (int y = 0; y < size.height; ++y) {
+      guint8 *out = st->kept_luma.ptr<guint8>(y);
+      const size_t row = size_t(y) * size_t(stride);
+      for (int x = 0; x < size.width; ++x) {
+        const size_t i = row + size_t(x) * size_t(pstride);
+        out[x] = static_cast<guint8>((77u * r[i] + 150u * g[i] + 29u * b[i] + 128u) >> 8);
+      }
+    }
+    return st->kept_luma;
+  }
+  if (GST_VIDEO_FORMAT_INFO_IS_YUV(finfo) || GST_VIDEO_FORMAT_INFO_IS_GRAY(finfo)) {
+    if (pstride != 1) return cv::Mat();  // packed 4:2:2: not read here
+    return cv::Mat(size, CV_8UC1, GST_VIDEO_FRAME_COMP_DATA(frame, 0), size_t(stride));
+  }
+  return cv::Mat();
+}
+
+/* What feeds the pose: each model row's upstream track, unless the outlier
+ * gate has marked it lost, or its re-acquired position (TrackReacquirer). */
+static guint add_points(PositPoseState *st, const GstHapticTracksMeta *tracks) {
+  pose::PoseEstimator &est = *st->estimator;
+  pose::TrackReacquirer &rq = *st->reacquirer;
+  std::fill(st->track_of_row.begin(), st->track_of_row.end(), -1);
+  guint unknown_ids = 0;
+  for (guint i = 0; i < tracks->n_tracks; ++i) {
+    const GstHapticTrack &t = tracks->tracks[i];
+    if (t.status != GST_HAPTIC_TRACK_TRACKED && t.status != GST_HAPTIC_TRACK_NEW) continue;
+    if (t.id >= est.model_size()) {
+      ++unknown_ids;
+      continue;
+    }
+    if (st->track_of_row[t.id] < 0) st->track_of_row[t.id] = static_cast<int>(i);
+  }
+  est.begin_frame();
+  for (size_t row = 0; row < rq.rows(); ++row) {
+    const int ti = st->track_of_row[row];
+    const cv::Point2d up =
+        ti >= 0 ? cv::Point2d(tracks->tracks[ti].x, tracks->tracks[ti].y) : cv::Point2d(0, 0);
+    cv::Point2d p;
+    if (rq.position(static_cast<int>(row), ti >= 0, up, &p))
+      est.add_point(static_cast<int>(row), p);
+  }
+  return unknown_ids;
+}
+
+/* The gate's verdicts into the tracks meta: lost rows LOST, re-acquired rows
+ * at their own position (TRACKED), appended when featuretrack no longer
+ * lists them. */
+static void update_tracks(GstPositPose *self, GstBuffer *buf, GstHapticTracksMeta *tracks) {
+  PositPoseState *st = self->state;
+  const pose::TrackReacquirer &rq = *st->reacquirer;
+  guint missing = 0;
+  for (size_t row = 0; row < rq.rows(); ++row) {
+    const int ti = st->track_of_row[row];
+    const pose::RowState state = rq.state(static_cast<int>(row));
+    if (ti >= 0) {
+      GstHapticTrack &t = tracks->tracks[ti];
+      if (state == pose::RowState::Lost) {
+        t.status = GST_HAPTIC_TRACK_LOST;
+      } else if (state == pose::RowState::Own) {
+        const cv::Point2d &p = rq.own_position_px(static_cast<int>(row));
+        const cv::Point2d &q = rq.previous_own_position_px(static_cast<int>(row));
+        t.x = static_cast<gfloat>(p.x), t.y = static_cast<gfloat>(p.y);
+        t.prev_x = static_cast<gfloat>(q.x), t.prev_y = static_cast<gfloat>(q.y);
+        t.status = GST_HAPTIC_TRACK_TRACKED;
+      }
+    } else if (state == pose::RowState::Own) {
+      ++missing;
+    }
+  }
+  if (missing == 0) return;
+  // Rare (featuretrack dropped a track this element re-acquired): a meta
+  // with room for them replaces the old one.
+  st->grown.assign(tracks->tracks, tracks->tracks + tracks->n_tracks);
+  for (size_t row = 0; row < rq.rows(); ++row) {
+    if (st->track_of_row[row] >= 0 || rq.state(static_cast<int>(row)) != pose::RowState::Own)
+      continue;
+    GstHapticTrack t{};
+    t.id = static_cast<guint32>(row);
+    const cv::Point2d &p = rq.own_position_px(static_cast<int>(row));
+    const cv::Point2d &q = rq.previous_own_position_px(static_cast<int>(row));
+    t.x = static_cast<gfloat>(p.x), t.y = static_cast<gfloat>(p.y);
+    t.prev_x = static_cast<gfloat>(q.x), t.prev_y = static_cast<gfloat>(q.y);
+    t.status = GST_HAPTIC_TRACK_TRACKED;
+    st->grown.push_back(t);
+  }
+  const GstHapticRect roi = tracks->roi;
+  const GstClockTime dt = tracks->dt;
+  gst_buffer_remove_meta(buf, reinterpret_cast<GstMeta *>(tracks));
+  GstHapticTracksMeta *m =
+      gst_buffer_add_haptic_tracks_meta(buf, static_cast<guint>(st->grown.size()));
+  m->roi = roi;
+  m->dt = dt;
+  std::copy(st->grown.begin(), st->grown.end(), m->tracks);
+  GST_LOG_OBJECT(self, "%u re-acquired rows added to the tracks meta", missing);
+}
+
 static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuffer *buf) {
   GstPositPose *self = GST_POSIT_POSE(trans);
   PositPoseState *st = self->state;
@@ -401,7 +579,7 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
     GST_DEBUG_OBJECT(self, "Δt now from the %s", haptic::interval_source_name(dt.source));
   const bool time_ok = first || dt.source != haptic::IntervalSource::None;
 
-  const GstHapticTracksMeta *tracks = gst_buffer_get_haptic_tracks_meta(buf);
+  GstHapticTracksMeta *tracks = gst_buffer_get_haptic_tracks_meta(buf);
   if (!tracks) {
     GST_HAPTIC_WARN_ONCE(st->no_tracks, self, STREAM, FAILED,
                          ("No feature tracks on the video: put featuretrack model-file=... "
@@ -417,17 +595,20 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
   pose::PoseVelocityOptions velocity_options = st->velocity.options();
   velocity_options.angular = settings.angular;
   st->velocity.set_options(velocity_options);
-  est.begin_frame();
-  guint unknown_ids = 0;
-  for (guint i = 0; i < tracks->n_tracks; ++i) {
-    const GstHapticTrack &t = tracks->tracks[i];
-    if (t.status != GST_HAPTIC_TRACK_TRACKED && t.status != GST_HAPTIC_TRACK_NEW) continue;
-    if (t.id >= est.model_size()) {
-      ++unknown_ids;
-      continue;
-    }
-    est.add_point(static_cast<int>(t.id), cv::Point2d(t.x, t.y));
-  }
+  // The frame's luma, read only, for following re-acquired points.
+  GstVideoFrame frame;
+  const bool mapped = settings.reacquire && st->info_ok &&
+                      gst_video_frame_map(&frame, &st->info, buf, GST_MAP_READ);
+  const cv::Mat luma = mapped ? luma_of(st, &frame) : cv::Mat();
+  if (settings.reacquire && luma.empty())
+    GST_HAPTIC_WARN_ONCE(
+        st->no_luma, self, STREAM, FORMAT,
+        ("posit-pose cannot read this video's luma, so tracks it rejects are "
+         "not re-acquired: give it GRAY8, planar YUV or RGB."),
+        ("caps %s", st->info_ok ? gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(&st->info))
+                                : "not raw video"));
+  st->reacquirer->begin_frame(luma);
+  const guint unknown_ids = add_points(st, tracks);
   if (unknown_ids == 0)
     st->unknown_ids.arm();
   else if (!st->files_differ.said())
@@ -438,13 +619,30 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
         ("%u track ids ≥ %u model points", unknown_ids, static_cast<guint>(est.model_size())));
 
   const pose::PoseEstimate &e = est.estimate();
-  warn_about_pose(self, e, tracks->n_tracks);
+  st->reacquirer->end_frame(est);  // copies the luma it keeps
+  if (mapped) gst_video_frame_unmap(&frame);
+  const guint n_tracks = tracks->n_tracks;
+  const GstHapticRect roi = tracks->roi;
+  update_tracks(self, buf, tracks);  // may replace the meta
+  tracks = nullptr;
+  warn_about_pose(self, e, n_tracks);
 
   pose::PoseVelocity velocity;  // invalid unless measured below
   if (e.valid()) {
     if (time_ok) {
       velocity = st->velocity.update(e.rotation, e.translation_m, st->clock.elapsed_ns());
       st->no_time.arm();
+      if (velocity.valid()) {
+        // The 1€ filter (one_euro_filter.h): smooth when slow, little lag when fast.
+        st->linear_filter.set_options(settings.linear_filter);
+        st->angular_filter.set_options(settings.angular_filter);
+        const double te_s = 1e-9 * static_cast<double>(velocity.dt_ns);
+        velocity.linear_m_s = st->linear_filter.filter(velocity.linear_m_s, te_s);
+        velocity.angular_rad_s = st->angular_filter.filter(velocity.angular_rad_s, te_s);
+      } else if (velocity.status != pose::VelocityStatus::ZeroInterval) {
+        st->linear_filter.reset();  // a restart: the old velocity says nothing now
+        st->angular_filter.reset();
+      }
     } else {
       GST_HAPTIC_WARN_ONCE(st->no_time, self, STREAM, FAILED,
                            ("The video has no time stamps: no velocity can be measured."),
@@ -471,8 +669,11 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
       velocity.valid() ? (GST_HAPTIC_DOF_LINEAR | GST_HAPTIC_DOF_ANGULAR) : GST_HAPTIC_DOF_NONE;
   mm->units = GST_HAPTIC_UNITS_METRES;
   mm->n_samples = static_cast<guint>(e.n_points);
-  mm->roi = tracks->roi;
+  mm->roi = roi;
   mm->dt = velocity.valid() ? static_cast<GstClockTime>(velocity.dt_ns) : GST_CLOCK_TIME_NONE;
+  // The share of the offered points the outlier gate kept: a pose from a
+  // third of its points is felt a third as strongly (gaincontrol).
+  mm->confidence = e.valid() ? e.inlier_ratio() : 0.0;
 
   GST_LOG_OBJECT(self,
                  "pose %s (%s, %d points, %.2f px): T = (%.4f, %.4f, %.4f) m, θ = (%.2f, %.2f, "
@@ -504,6 +705,7 @@ static gboolean gst_posit_pose_set_caps(GstBaseTransform *trans, GstCaps *incaps
   const double cx_px = self->settings.principal_point_x_px;
   const double cy_px = self->settings.principal_point_y_px;
   GST_OBJECT_UNLOCK(self);
+  st->info_ok = gst_video_info_from_caps(&st->info, incaps);
   pose::CameraIntrinsics camera = pose::intrinsics_for_stream(st->model, cv::Size(w, h));
   if (focal_px > 0.0) camera.fx_px = camera.fy_px = focal_px;
   if (cx_px >= 0.0) camera.principal_point_px.x = cx_px;
@@ -553,7 +755,7 @@ static gboolean gst_posit_pose_start(GstBaseTransform *trans) {
   st->estimator.reset();
   for (GstHapticWarnOnce *w :
        {&st->no_tracks, &st->too_few, &st->degenerate, &st->behind_camera, &st->solver_failed,
-        &st->fallback, &st->unknown_ids, &st->no_time, &st->files_differ})
+        &st->fallback, &st->unknown_ids, &st->no_time, &st->files_differ, &st->no_luma})
     w->arm();
   reset_state(self, "start");
   if (path.empty()) {
@@ -578,6 +780,8 @@ static gboolean gst_posit_pose_start(GstBaseTransform *trans) {
   GST_INFO_OBJECT(self, "model %s: %u points, %s", path.c_str(),
                   static_cast<guint>(st->model.model_points_m.size()),
                   pose::point_geometry_name(g));
+  st->reacquirer = std::make_unique<pose::TrackReacquirer>(st->model.model_points_m.size());
+  st->track_of_row.assign(st->model.model_points_m.size(), -1);
   st->model_loaded = true;
   return TRUE;
 }
@@ -658,6 +862,43 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
                           "Principal point y in px; negative: the model file's, else the image "
                           "centre (height − 1)/2. Read when caps are set",
                           -1.0, 1e6, defaults.principal_point_y_px, ready));
+
+  g_object_class_install_property(
+      gobject_class, PROP_MAX_RESIDUAL,
+      g_param_spec_double("max-residual", "Max residual",
+                          "Tracks whose reprojection under the pose is further than this (px) "
+                          "from where they are tracked are rejected (marked LOST in the tracks "
+                          "meta) and feed no pose; 0: no gate",
+                          0.0, 1e6, defaults.estimator.max_residual_px, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_REACQUIRE,
+      g_param_spec_boolean("reacquire", "Re-acquire",
+                           "Look for rejected model points again where the pose puts them, "
+                           "and follow them here (Lucas-Kanade) once found",
+                           defaults.reacquire, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_LINEAR_MIN_CUTOFF,
+      g_param_spec_double("linear-min-cutoff", "Linear min cut-off",
+                          "1€ filter on the linear velocity: cut-off at rest (Hz); lower "
+                          "smooths more and lags more; 0 with linear-beta 0: no filter",
+                          0.0, 1000.0, defaults.linear_filter.min_cutoff_hz, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_LINEAR_BETA,
+      g_param_spec_double("linear-beta", "Linear beta",
+                          "1€ filter on the linear velocity: cut-off rise per m/s² (Hz·s²/m)", 0.0,
+                          1e6, defaults.linear_filter.beta, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_ANGULAR_MIN_CUTOFF,
+      g_param_spec_double("angular-min-cutoff", "Angular min cut-off",
+                          "1€ filter on the angular velocity: cut-off at rest (Hz); 0 with "
+                          "angular-beta 0: no filter",
+                          0.0, 1000.0, defaults.angular_filter.min_cutoff_hz, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_ANGULAR_BETA,
+      g_param_spec_double("angular-beta", "Angular beta",
+                          "1€ filter on the angular velocity: cut-off rise per rad/s² "
+                          "(Hz·s²/rad)",
+                          0.0, 1e6, defaults.angular_filter.beta, playing));
 
   gst_element_class_set_static_metadata(
       element_class, "POSIT pose", "Filter/Analyzer/Video",

@@ -9,6 +9,8 @@ haptic_pose = static_library('hapticpose',
     'camera.cpp',
     'pose_estimator.cpp',
     'pose_velocity.cpp',
+    'one_euro_filter.cpp',
+    'track_reacquirer.cpp',
   ),
   include_directories : core_inc,
   # nlohmann/json and libyaml read the model file (model_file.cpp); they

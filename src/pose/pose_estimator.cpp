@@ -41,6 +41,8 @@ const char *pose_status_name(PoseStatus s) {
       return "the pose puts a model point behind the camera";
     case PoseStatus::SolverFailed:
       return "the solver found no pose";
+    case PoseStatus::Jumped:
+      return "the pose jumped further than the motion allows";
   }
   return "?";
 }
@@ -51,7 +53,14 @@ PoseEstimator::PoseEstimator(const std::vector<cv::Point3d> &model_m,
       camera_(camera),
       camera_matrix_(camera.matrix()),
       options_(options),
-      used_(model_m.size(), 0) {
+      used_(model_m.size(), 0),
+      rejected_(model_m.size(), 0),
+      residual_px_(model_m.size(), 0.0),
+      added_px_(model_m.size()) {
+  frame_rows_.reserve(model_m.size());
+  keep_.reserve(model_m.size());
+  frame_residual_px_.reserve(model_m.size());
+  sorted_px_.reserve(model_m.size());
   frame_model_m_.reserve(model_m.size());
   frame_image_px_.reserve(model_m.size());
   frame_image_normalized_.reserve(model_m.size());
@@ -59,12 +68,14 @@ PoseEstimator::PoseEstimator(const std::vector<cv::Point3d> &model_m,
 
 void PoseEstimator::reset() {
   have_previous_ = false;
+  consecutive_jumps_ = 0;
   estimate_ = PoseEstimate();
 }
 
 void PoseEstimator::begin_frame() {
   std::fill(used_.begin(), used_.end(), 0);
   frame_model_m_.clear();
+  frame_rows_.clear();
   frame_image_px_.clear();
   frame_image_normalized_.clear();
 }
@@ -74,6 +85,8 @@ bool PoseEstimator::add_point(int row, cv::Point2d p) {
       !std::isfinite(p.y))
     return false;
   used_[row] = 1;
+  added_px_[size_t(row)] = p;
+  frame_rows_.push_back(row);
   frame_model_m_.push_back(model_m_[row]);
   frame_image_px_.push_back(p);
   frame_image_normalized_.emplace_back((p.x - camera_.principal_point_px.x) / camera_.fx_px,
@@ -105,6 +118,45 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
   if (guess) {
     cv::Rodrigues(previous_rotation_, rvec);
     tvec = previous_tvec_m_;
+  }
+  if (method == PoseMethod::Ippe) {
+    // Both of IPPE's solutions; the one nearest the last pose, unless the
+    // other reprojects clearly better (README.md, "Outliers, continuity").
+    cv::Mat errors;
+    int n = 0;
+    try {
+      n = cv::solvePnPGeneric(frame_model_m_, frame_image_px_, camera_matrix_, cv::noArray(),
+                              generic_rvecs_, generic_tvecs_, false, cv::SOLVEPNP_IPPE,
+                              cv::noArray(), cv::noArray(), errors);
+    } catch (const cv::Exception &) {
+      n = 0;
+    }
+    if (n <= 0) return false;
+    auto rms = [&errors](int i) { return errors.empty() ? 0.0 : errors.at<double>(i); };
+    int best = 0;
+    for (int i = 1; i < n; ++i)
+      if (rms(i) < rms(best)) best = i;
+    if (have_previous_) {
+      int nearest = 0;
+      double nearest_angle = 1e300;
+      for (int i = 0; i < n; ++i) {
+        cv::Matx33d r;
+        cv::Rodrigues(generic_rvecs_[size_t(i)], r);
+        const double a = cv::norm(rotation_log(r * previous_rotation_.t()));
+        if (a < nearest_angle) nearest_angle = a, nearest = i;
+      }
+      if (rms(nearest) <= std::max(2.0 * rms(best), rms(best) + 1.0)) best = nearest;
+    }
+    for (int i = 0; i < 3; ++i) {
+      rvec[i] = generic_rvecs_[size_t(best)].at<double>(i);
+      tvec[i] = generic_tvecs_[size_t(best)].at<double>(i);
+    }
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(rvec[i]) || !std::isfinite(tvec[i])) return false;
+    cv::Rodrigues(rvec, estimate_.rotation);
+    estimate_.translation_m = tvec;
+    estimate_.method_used = method;
+    return true;
   }
   bool ok = false;
   try {
@@ -207,45 +259,192 @@ bool PoseEstimator::attempt(PoseMethod method) {
   return e.status == PoseStatus::Ok;
 }
 
-const PoseEstimate &PoseEstimator::estimate() {
+// The method's chain on this frame's points (their geometry decides it).
+bool PoseEstimator::solve_chain(PoseStatus *worst) {
   PoseEstimate &e = estimate_;
-  e = PoseEstimate();
   e.n_points = int(frame_model_m_.size());
-  e.method_used = options_.method;
   e.geometry = classify_point_geometry(frame_model_m_, options_.posit.planarity_ratio);
   switch (e.geometry) {
     case PointGeometry::TooFew:
       e.status = PoseStatus::TooFewPoints;
-      return e;
+      return false;
     case PointGeometry::Coincident:
       e.status = PoseStatus::Coincident;
-      return e;
+      return false;
     case PointGeometry::Collinear:
       e.status = PoseStatus::Collinear;
-      return e;
+      return false;
     case PointGeometry::General:
     case PointGeometry::Coplanar:
       break;
   }
+  e.posit_status = PositStatus::Ok;
   if (options_.method == PoseMethod::Posit && e.geometry == PointGeometry::Coplanar)
     e.posit_status = PositStatus::Coplanar;
-
   PoseMethod chain[3];
   const int n = solver_chain(options_.method, e.geometry == PointGeometry::Coplanar, chain);
-  PoseStatus worst = PoseStatus::SolverFailed;
+  *worst = PoseStatus::SolverFailed;
   for (int i = 0; i < n; ++i) {
-    if (attempt(chain[i])) break;
-    if (e.status == PoseStatus::BehindCamera) worst = PoseStatus::BehindCamera;
+    if (attempt(chain[i])) return true;
+    if (e.status == PoseStatus::BehindCamera) *worst = PoseStatus::BehindCamera;
+  }
+  e.status = *worst;  // a pose behind the camera says more than "no pose"
+  return false;
+}
+
+// Residual (px) of every frame point under the current pose.
+void PoseEstimator::compute_residuals() {
+  frame_residual_px_.resize(frame_model_m_.size());
+  for (size_t i = 0; i < frame_model_m_.size(); ++i) {
+    cv::Point2d p;
+    frame_residual_px_[i] = project(frame_rows_[i], estimate_.rotation, estimate_.translation_m, &p)
+                                ? cv::norm(p - frame_image_px_[i])
+                                : 1e300;
+  }
+}
+
+// Keeps the frame points with keep[i]; the others are rejected.
+void PoseEstimator::compact(const std::vector<unsigned char> &keep) {
+  size_t j = 0;
+  for (size_t i = 0; i < frame_model_m_.size(); ++i) {
+    if (!keep[i]) {
+      rejected_[size_t(frame_rows_[i])] = 1;
+      ++estimate_.n_rejected;
+      continue;
+    }
+    frame_rows_[j] = frame_rows_[i];
+    frame_model_m_[j] = frame_model_m_[i];
+    frame_image_px_[j] = frame_image_px_[i];
+    frame_image_normalized_[j] = frame_image_normalized_[i];
+    ++j;
+  }
+  frame_rows_.resize(j);
+  frame_model_m_.resize(j);
+  frame_image_px_.resize(j);
+  frame_image_normalized_.resize(j);
+}
+
+// The outlier gate (see the header): true with a pose solved only from
+// points within max_residual_px of their reprojection.
+bool PoseEstimator::gate_outliers() {
+  PoseEstimate &e = estimate_;
+  PoseStatus worst = PoseStatus::SolverFailed;
+  double limit = options_.max_residual_px;
+  for (int round = 0; round < 4; ++round) {
+    compute_residuals();
+    if (round == 0) {
+      // The median residual of the all-points pose: what the tracks' noise is.
+      sorted_px_ = frame_residual_px_;
+      std::nth_element(sorted_px_.begin(), sorted_px_.begin() + long(sorted_px_.size() / 2),
+                       sorted_px_.end());
+      const double median = sorted_px_.empty() ? 0.0 : sorted_px_[sorted_px_.size() / 2];
+      limit =
+          std::min(options_.max_residual_px,
+                   std::max(options_.min_residual_px, options_.residual_median_factor * median));
+      e.gate_px = limit;
+    }
+    size_t over = 0;
+    for (double r : frame_residual_px_) over += r > limit;
+    if (over == 0) return true;
+    keep_.assign(frame_model_m_.size(), 0);
+    size_t kept = 0;
+    if (round == 0 && frame_model_m_.size() >= 6) {
+      // Many outliers bias the all-points pose: let RANSAC find the inliers.
+      cv::Vec3d rvec, tvec;
+      try {
+        if (cv::solvePnPRansac(frame_model_m_, frame_image_px_, camera_matrix_, cv::noArray(), rvec,
+                               tvec, false, 100, float(limit), 0.99, ransac_inliers_,
+                               cv::SOLVEPNP_AP3P)) {
+          for (int i : ransac_inliers_)
+            if (i >= 0 && size_t(i) < keep_.size()) keep_[size_t(i)] = 1, ++kept;
+          e.ransac = kept >= 4;
+        }
+      } catch (const cv::Exception &) {
+        kept = 0;
+      }
+    }
+    if (kept < 4) {
+      keep_.assign(frame_model_m_.size(), 0);
+      kept = 0;
+      for (size_t i = 0; i < frame_residual_px_.size(); ++i)
+        if (frame_residual_px_[i] <= limit) keep_[i] = 1, ++kept;
+    }
+    compact(keep_);
+    if (!solve_chain(&worst)) return false;
+  }
+  compute_residuals();
+  for (double r : frame_residual_px_)
+    if (r > limit) {
+      e.status = PoseStatus::SolverFailed;
+      return false;
+    }
+  return true;
+}
+
+bool PoseEstimator::project(int row, const cv::Matx33d &r, const cv::Vec3d &t_m,
+                            cv::Point2d *px) const {
+  if (row < 0 || size_t(row) >= model_m_.size()) return false;
+  const cv::Vec3d x = r * cv::Vec3d(model_m_[size_t(row)]) + t_m;
+  if (!(x[2] > 0.0)) return false;
+  px->x = camera_.fx_px * x[0] / x[2] + camera_.principal_point_px.x;
+  px->y = camera_.fy_px * x[1] / x[2] + camera_.principal_point_px.y;
+  return true;
+}
+
+const PoseEstimate &PoseEstimator::estimate() {
+  PoseEstimate &e = estimate_;
+  e = PoseEstimate();
+  e.method_used = options_.method;
+  std::fill(rejected_.begin(), rejected_.end(), 0);
+  std::fill(residual_px_.begin(), residual_px_.end(), 0.0);
+  PoseStatus worst = PoseStatus::SolverFailed;
+  bool ok = solve_chain(&worst);
+  if (ok && options_.max_residual_px > 0.0) ok = gate_outliers();
+  if (ok) {
+    // Residuals of every row offered this frame under the pose: what a
+    // caller marks lost (rejected rows) and where it looks for them again.
+    e.max_residual_px = 0.0;
+    for (size_t i = 0; i < frame_rows_.size(); ++i) {
+      cv::Point2d p;
+      const double r = project(frame_rows_[i], e.rotation, e.translation_m, &p)
+                           ? cv::norm(p - frame_image_px_[i])
+                           : 0.0;
+      e.max_residual_px = std::max(e.max_residual_px, r);
+    }
+    for (size_t row = 0; row < model_m_.size(); ++row) {
+      cv::Point2d p;
+      if (used_[row] && project(int(row), e.rotation, e.translation_m, &p))
+        residual_px_[row] = cv::norm(p - added_px_[row]);
+    }
+    if (have_previous_) {
+      e.rotation_jump_rad = cv::norm(rotation_log(e.rotation * previous_rotation_.t()));
+      const double moved = cv::norm(e.translation_m - previous_tvec_m_);
+      const bool jumped =
+          (options_.max_rotation_jump_rad > 0.0 &&
+           e.rotation_jump_rad > options_.max_rotation_jump_rad) ||
+          (options_.max_translation_jump_ratio > 0.0 &&
+           moved > options_.max_translation_jump_ratio * cv::norm(previous_tvec_m_));
+      if (jumped && ++consecutive_jumps_ < std::max(1, options_.jump_relock_frames)) {
+        e.status = PoseStatus::Jumped;
+        ok = false;
+      }
+    }
+  } else {
+    e.status = e.status == PoseStatus::Ok ? worst : e.status;
   }
   e.fallback = e.method_used != options_.method;
-  if (e.status != PoseStatus::Ok) {
-    e.status = worst;  // a pose behind the camera says more than "no pose"
+  if (!ok) {
     e.rotation = cv::Matx33d::eye();
     e.translation_m = cv::Vec3d(0, 0, 0);
     e.reprojection_error_px = 0.0;
     e.method_used = options_.method;
     e.fallback = false;
+    return e;
   }
+  consecutive_jumps_ = 0;
+  previous_rotation_ = e.rotation;  // the iterative method's start, the jump test's reference
+  previous_tvec_m_ = e.translation_m;
+  have_previous_ = true;
   return e;
 }
 
@@ -281,9 +480,6 @@ void PoseEstimator::evaluate() {
   }
   e.status = PoseStatus::Ok;
   e.reprojection_error_px = rms;
-  previous_rotation_ = r;  // the iterative method's start (as rvec only when used)
-  previous_tvec_m_ = t;
-  have_previous_ = true;
 }
 
 }  // namespace haptic::pose

@@ -19,6 +19,23 @@
 // No method returns a pose from fewer than 4 points, or from coincident or
 // collinear points (rotation about the line is not determined): those give a
 // status and no pose.
+//
+// Outliers (src/pose/README.md, "Outliers, continuity"): with
+// max_residual_px > 0, after the solve every used point is reprojected; when
+// one lands further than the gate (max_residual_px, or less: see
+// min_residual_px) from its track, cv::solvePnPRansac
+// (AP3P minimal sets, that threshold) picks the inliers, the method solves
+// again on them, and any point still over the threshold is dropped and the
+// method solves again (at most 3 rounds). The pose returned is solved only
+// from points within max_residual_px of their reprojection; rejected(row)
+// names the others.
+//
+// Continuity: IPPE's two solutions (cv::solvePnPGeneric) are both kept and
+// the one nearest the previous pose is taken (planar models otherwise flip to
+// the mirror pose). A pose that turns more than max_rotation_jump_rad, or
+// moves more than max_translation_jump_ratio of its distance, from the last
+// accepted pose is not returned (status Jumped) unless jump_relock_frames
+// frames in a row say so: then it is the object, not a flip, and accepted.
 #pragma once
 
 #include <optional>
@@ -45,6 +62,7 @@ enum class PoseStatus {
   Collinear,     // ... lie on one line
   BehindCamera,  // the pose found puts a used model point at Z ≤ 0
   SolverFailed,  // the solver (and its fallback) found no pose, or a non-finite one
+  Jumped,        // the pose jumped further from the last one than the motion allows
 };
 const char *pose_status_name(PoseStatus s);
 
@@ -52,6 +70,20 @@ struct PoseEstimatorOptions {
   PoseMethod method = PoseMethod::Posit;
   bool refine = false;  // cv::solvePnPRefineLM after the method
   PositOptions posit;   // also supplies the planarity threshold for every method
+  // Outlier gate: no point whose reprojection is further than this from its
+  // track feeds the pose (px; 0 turns the gate off).
+  double max_residual_px = 10.0;
+  // Below that bound the gate is residual_median_factor × the median
+  // residual, but never under min_residual_px: a track sliding off the
+  // object is dropped at a few px, before it has pulled the pose.
+  double min_residual_px = 3.0;
+  double residual_median_factor = 4.0;
+  // The largest change from the last accepted pose in one estimate (rad, and
+  // a fraction of the distance |T|); 0 turns that test off. 0.35 rad is 20°
+  // in a frame, 500°/s at 25 fps: a hand turning a box does not do it, a flip does.
+  double max_rotation_jump_rad = 0.35;
+  double max_translation_jump_ratio = 0.25;
+  int jump_relock_frames = 5;  // consecutive jumps accepted as real motion
 };
 
 struct PoseEstimate {
@@ -67,6 +99,15 @@ struct PoseEstimate {
   bool fallback = false;
   PositStatus posit_status = PositStatus::Ok;  // POSIT's own status, when it ran or was skipped
   bool refined = false;
+  int n_rejected = 0;            // points used by no solve: residual > max_residual_px
+  bool ransac = false;           // cv::solvePnPRansac picked the inliers
+  double max_residual_px = 0;    // largest residual of a point that fed the pose
+  double gate_px = 0;            // the gate this frame (0: off)
+  double rotation_jump_rad = 0;  // from the last accepted pose (0 without one)
+  // Share of the offered points that fed the pose (1 with no outlier).
+  double inlier_ratio() const {
+    return n_points + n_rejected > 0 ? double(n_points) / double(n_points + n_rejected) : 0.0;
+  }
 };
 
 class PoseEstimator {
@@ -93,11 +134,31 @@ class PoseEstimator {
 
   const PoseEstimate &last() const { return estimate_; }
 
+  // After estimate(): whether the point added for `row` this frame was
+  // rejected by the outlier gate, and its reprojection residual (px) under
+  // the pose (0 for rows not added, or without a pose).
+  bool rejected(int row) const {
+    return row >= 0 && size_t(row) < rejected_.size() && rejected_[row];
+  }
+  double residual_px(int row) const {
+    return row >= 0 && size_t(row) < residual_px_.size() ? residual_px_[row] : 0.0;
+  }
+  // The last accepted pose (valid() after a good estimate since reset()).
+  bool has_previous() const { return have_previous_; }
+  const cv::Matx33d &previous_rotation() const { return previous_rotation_; }
+  const cv::Vec3d &previous_translation_m() const { return previous_tvec_m_; }
+  // Where the pose puts a model row in the image (px); false behind the camera.
+  bool project(int row, const cv::Matx33d &r, const cv::Vec3d &t_m, cv::Point2d *px) const;
+
  private:
   static int solver_chain(PoseMethod method, bool coplanar, PoseMethod chain[3]);
   bool solve_pnp(PoseMethod method);
   bool attempt(PoseMethod method);
   void evaluate();
+  bool solve_chain(PoseStatus *worst);
+  void compute_residuals();
+  bool gate_outliers();
+  void compact(const std::vector<unsigned char> &keep);
 
   std::vector<cv::Point3d> model_m_;
   CameraIntrinsics camera_;
@@ -109,6 +170,12 @@ class PoseEstimator {
   std::vector<unsigned char> used_;
   std::vector<cv::Point3d> frame_model_m_;
   std::vector<cv::Point2d> frame_image_px_, frame_image_normalized_;
+  std::vector<int> frame_rows_;                                      // row of each frame point
+  std::vector<unsigned char> rejected_, keep_, ransac_mask_;         // per row / per frame point
+  std::vector<double> residual_px_, frame_residual_px_, sorted_px_;  // per row / frame point
+  std::vector<cv::Mat> generic_rvecs_, generic_tvecs_;
+  std::vector<int> ransac_inliers_;
+  std::vector<cv::Point2d> added_px_;  // per row, this frame's position
   PositWorkspace posit_workspace_;
   PositResult posit_result_;
   PoseEstimate estimate_;
@@ -116,6 +183,7 @@ class PoseEstimator {
   bool have_previous_ = false;
   cv::Matx33d previous_rotation_ = cv::Matx33d::eye();
   cv::Vec3d previous_tvec_m_;
+  int consecutive_jumps_ = 0;
 };
 
 }  // namespace haptic::pose

@@ -6,6 +6,7 @@
 #include <gst/haptic/hapticmeta.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -48,11 +49,21 @@ std::string write_text(const std::string &name, const std::string &text) {
 
 constexpr GstClockTime kFrame = GST_SECOND / 30;
 
-// Tracks meta for frame `frame` of the cube: every model point whose row is
-// in `rows` (all when empty), at its exact projection, as TRACKED.
+// The cube's frame, rendered once (GRAY8 640×480), for re-acquisition.
+const cv::Mat &cube_gray(int frame) {
+  static std::vector<cv::Mat> frames;
+  if (frames.size() <= size_t(frame)) frames.resize(size_t(frame) + 1);
+  if (frames[size_t(frame)].empty()) cube().scene.render_gray(frame, frames[size_t(frame)]);
+  return frames[size_t(frame)];
+}
+
+// Frame `frame` of the cube with a tracks meta: every model point whose row
+// is in `rows` (all when empty), at its exact projection, as TRACKED.
 GstBuffer *cube_buffer(int frame, GstClockTime pts, const std::vector<int> &rows = {},
                        bool with_tracks = true) {
-  GstBuffer *buf = gst_buffer_new_allocate(nullptr, 64, nullptr);
+  const cv::Mat &g = cube_gray(frame);
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, g.total(), nullptr);
+  gst_buffer_fill(buf, 0, g.data, g.total());
   GST_BUFFER_PTS(buf) = pts;
   GST_BUFFER_DURATION(buf) = kFrame;
   if (!with_tracks) return buf;
@@ -177,8 +188,11 @@ std::string start_error(const std::string &model) {
 TEST(PositPose, PoseAndVelocityOfTheCubeMatchTheTruth) {
   for (const char *method : {"posit", "epnp", "sqpnp", "iterative", "ippe"}) {
     for (const char *angular : {"relative", "euler"}) {
+      // The velocity filters off: the exact velocity, frame by frame.
       Element el(cube_model_file(),
-                 (std::string("method=") + method + " angular-velocity=" + angular).c_str());
+                 (std::string("method=") + method + " angular-velocity=" + angular +
+                  " linear-min-cutoff=0 linear-beta=0 angular-min-cutoff=0 angular-beta=0")
+                     .c_str());
       for (int f = 0; f < 30; ++f) {
         GstBuffer *out = el.push(cube_buffer(f, GstClockTime(cube().scene.pts_ns(f))));
         ASSERT_NE(out, nullptr);
@@ -225,6 +239,67 @@ TEST(PositPose, PoseAndVelocityOfTheCubeMatchTheTruth) {
       // ippe on the cube's three faces falls back to SQPnP: said once.
       EXPECT_EQ(n, std::string(method) == "ippe" ? 1 : 0) << texts;
     }
+  }
+}
+
+// Tracks that slide off the object: rows 2, 11 and 20 drift away from their
+// model point from frame 6 on (15 px by frame 8, then further). The gate
+// marks them LOST in the tracks meta before their residual is 10 px, the
+// pose stays exact, and once they are lost the element finds them again
+// where the pose puts them (on the rendered frames) and reports them
+// TRACKED there, within a px of the truth.
+TEST(PositPose, SlidingTracksAreRejectedAndReacquired) {
+  for (const char *method : {"iterative", "posit", "sqpnp"}) {
+    Element el(cube_model_file(), (std::string("method=") + method).c_str());
+    const std::vector<int> sliding = {2, 11, 20};
+    int lost_frames = 0, reacquired_frames = 0;
+    for (int f = 0; f < 24; ++f) {
+      GstBuffer *in = cube_buffer(f, GstClockTime(f) * kFrame);
+      GstHapticTracksMeta *t = gst_buffer_get_haptic_tracks_meta(in);
+      const double drift_px = f >= 6 ? 5.0 * (f - 5) : 0.0;
+      for (guint i = 0; i < t->n_tracks; ++i)
+        if (std::find(sliding.begin(), sliding.end(), int(t->tracks[i].id)) != sliding.end()) {
+          t->tracks[i].x += float(drift_px);
+          t->tracks[i].y += float(0.5 * drift_px);
+        }
+      GstBuffer *out = el.push(in);
+      ASSERT_NE(out, nullptr);
+      const GstHapticPoseMeta *p = gst_buffer_get_haptic_pose_meta(out);
+      const GstHapticMotionMeta *m = gst_buffer_get_haptic_motion_meta(out);
+      const GstHapticTracksMeta *o = gst_buffer_get_haptic_tracks_meta(out);
+      ASSERT_TRUE(p && m && o);
+      ASSERT_TRUE(p->valid) << method << " frame " << f;
+      const auto truth = cube().truth(f);
+      EXPECT_LT(rotation_error_deg(rotation_of(p), truth.rotation), 0.05) << method << " " << f;
+      EXPECT_LT(p->reprojection_error_px, 0.5) << method << " frame " << f;
+      int lost = 0, near_truth = 0;
+      for (guint i = 0; i < o->n_tracks; ++i) {
+        const GstHapticTrack &k = o->tracks[i];
+        if (std::find(sliding.begin(), sliding.end(), int(k.id)) == sliding.end()) {
+          EXPECT_NE(k.status, GST_HAPTIC_TRACK_LOST) << "row " << k.id << " frame " << f;
+          continue;
+        }
+        const cv::Point2d at = project(cube().k, truth.rotation, truth.translation_m,
+                                       cube().file.model_points_m[k.id]);
+        const double off = cv::norm(cv::Point2d(k.x, k.y) - at);
+        if (k.status == GST_HAPTIC_TRACK_LOST) {
+          ++lost;
+        } else {
+          // Fed to the pose: never more than the gate's 10 px off.
+          EXPECT_LT(off, 10.0) << method << " row " << k.id << " frame " << f;
+          if (f >= 8 && off < 1.0) ++near_truth;
+        }
+      }
+      lost_frames += lost > 0;
+      reacquired_frames += f >= 8 && near_truth == int(sliding.size());
+      if (lost > 0) {
+        EXPECT_LT(m->confidence, 1.0);
+      }
+      gst_buffer_unref(out);
+    }
+    EXPECT_GE(lost_frames, 1) << method;         // rejected ...
+    EXPECT_GE(reacquired_frames, 10) << method;  // ... and found again
+    EXPECT_EQ(el.warnings(), 0) << method;
   }
 }
 
@@ -318,7 +393,7 @@ TEST(PositPose, DuplicateAndMissingStampsFallBackToDurationNeverNaN) {
 // The first frame of featuretrack's model points (NEW, id = row, at its
 // file's image_points) is checked against posit-pose's own file.
 GstBuffer *seeded_buffer(const std::vector<cv::Point2d> &image_px) {
-  GstBuffer *buf = gst_buffer_new_allocate(nullptr, 64, nullptr);
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, 640 * 480, nullptr);  // GRAY8 640×480
   GST_BUFFER_PTS(buf) = 0;
   GST_BUFFER_DURATION(buf) = kFrame;
   GstHapticTracksMeta *t = gst_buffer_add_haptic_tracks_meta(buf, guint(image_px.size()));

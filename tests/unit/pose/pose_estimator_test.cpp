@@ -207,6 +207,8 @@ TEST(PoseEstimator, PointsLostOneByOneDownToFour) {
   for (const PoseMethod meth : kMethods) {
     PoseEstimatorOptions o;
     o.method = meth;
+    // The same frame again and again: P4P's other solution is not a jump to refuse here.
+    o.max_rotation_jump_rad = 0.0;
     PoseEstimator est(cube.file.model_points_m, camera_of(cube), o);
     const auto truth = cube.truth(20);
     const auto px = cube.image_px(20, 0.0, &rng);
@@ -221,7 +223,8 @@ TEST(PoseEstimator, PointsLostOneByOneDownToFour) {
       } else if (e.geometry == PointGeometry::General || e.geometry == PointGeometry::Coplanar) {
         // 4 and 5 points: P4P/P5P can be ambiguous for the non-global methods.
         if (rows.size() >= 6 || meth == PoseMethod::Posit || meth == PoseMethod::Sqpnp) {
-          EXPECT_TRUE(e.valid()) << pose_method_name(meth) << " with " << rows.size();
+          EXPECT_TRUE(e.valid()) << pose_method_name(meth) << " with " << rows.size() << ": "
+                                 << pose_status_name(e.status);
           if (e.valid() && rows.size() >= 6) {
             EXPECT_LT(rotation_error_deg(e.rotation, truth.rotation), 1e-3)
                 << pose_method_name(meth) << " with " << rows.size() << " points";
