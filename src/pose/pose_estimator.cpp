@@ -68,6 +68,8 @@ PoseEstimator::PoseEstimator(const std::vector<cv::Point3d> &model_m,
 
 void PoseEstimator::reset() {
   have_previous_ = false;
+  ippe_cost_ours_ = ippe_cost_other_ = 0.0;
+  have_previous2_ = false;
   consecutive_jumps_ = 0;
   estimate_ = PoseEstimate();
 }
@@ -76,6 +78,9 @@ void PoseEstimator::begin_frame() {
   std::fill(used_.begin(), used_.end(), 0);
   frame_model_m_.clear();
   frame_rows_.clear();
+  ippe_updated_ = false;
+  ippe_next_ours_ = ippe_cost_ours_;
+  ippe_next_other_ = ippe_cost_other_;
   frame_image_px_.clear();
   frame_image_normalized_.clear();
 }
@@ -136,7 +141,15 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
     int best = 0;
     for (int i = 1; i < n; ++i)
       if (rms(i) < rms(best)) best = i;
-    if (have_previous_) {
+    if (have_previous_ && n >= 2) {
+      // Two hypotheses: ours, the solution nearest the last pose, and the
+      // other one. Their sums of squared residuals are accumulated with a
+      // ~5-frame memory (0.8 a frame: the best of 0.7, 0.8, 0.9 on a planar
+      // clip, README.md); we switch to the other only when it has been
+      // better by more than 9σ² (σ² from this frame's better one). Near a
+      // fronto-parallel view the two cross and either may follow on: the
+      // accumulated evidence then decides within a few frames, where one
+      // frame's residuals cannot (README.md, "Outliers, continuity").
       int nearest = 0;
       double nearest_angle = 1e300;
       for (int i = 0; i < n; ++i) {
@@ -145,7 +158,26 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
         const double a = cv::norm(rotation_log(r * previous_rotation_.t()));
         if (a < nearest_angle) nearest_angle = a, nearest = i;
       }
-      if (rms(nearest) <= std::max(2.0 * rms(best), rms(best) + 1.0)) best = nearest;
+      const int other = nearest == 0 ? 1 : 0;
+      const double m = double(frame_model_m_.size());
+      constexpr double kMemory = 0.8;
+      // Once per frame (the outlier gate may solve again on fewer points).
+      double ours = ippe_cost_ours_, theirs = ippe_cost_other_;
+      if (!ippe_updated_) {
+        ours = kMemory * ippe_cost_ours_ + m * rms(nearest) * rms(nearest);
+        theirs = kMemory * ippe_cost_other_ + m * rms(other) * rms(other);
+      }
+      const double sigma2 = std::max(0.01, rms(best) * rms(best));
+      best = nearest;
+      if (theirs < ours - 9.0 * sigma2) {
+        best = other;
+        std::swap(ours, theirs);
+        estimate_.branch_switch = true;
+      }
+      ippe_next_ours_ = ours, ippe_next_other_ = theirs;
+      ippe_updated_ = true;
+    } else {
+      ippe_cost_ours_ = ippe_cost_other_ = 0.0;
     }
     for (int i = 0; i < 3; ++i) {
       rvec[i] = generic_rvecs_[size_t(best)].at<double>(i);
@@ -424,7 +456,8 @@ const PoseEstimate &PoseEstimator::estimate() {
            e.rotation_jump_rad > options_.max_rotation_jump_rad) ||
           (options_.max_translation_jump_ratio > 0.0 &&
            moved > options_.max_translation_jump_ratio * cv::norm(previous_tvec_m_));
-      if (jumped && ++consecutive_jumps_ < std::max(1, options_.jump_relock_frames)) {
+      if (jumped && !e.branch_switch &&
+          ++consecutive_jumps_ < std::max(1, options_.jump_relock_frames)) {
         e.status = PoseStatus::Jumped;
         ok = false;
       }
@@ -442,6 +475,10 @@ const PoseEstimate &PoseEstimator::estimate() {
     return e;
   }
   consecutive_jumps_ = 0;
+  ippe_cost_ours_ = ippe_next_ours_;  // the costs move on with the accepted pose only
+  ippe_cost_other_ = ippe_next_other_;
+  previous2_rotation_ = previous_rotation_;
+  have_previous2_ = have_previous_;
   previous_rotation_ = e.rotation;  // the iterative method's start, the jump test's reference
   previous_tvec_m_ = e.translation_m;
   have_previous_ = true;

@@ -31,8 +31,9 @@
 // names the others.
 //
 // Continuity: IPPE's two solutions (cv::solvePnPGeneric) are both kept and
-// the one nearest the previous pose is taken (planar models otherwise flip to
-// the mirror pose). A pose that turns more than max_rotation_jump_rad, or
+// the one nearest the previous pose is taken, unless the other one's
+// residuals have been clearly lower over the last frames (planar models
+// otherwise flip to the mirror pose). A pose that turns more than max_rotation_jump_rad, or
 // moves more than max_translation_jump_ratio of its distance, from the last
 // accepted pose is not returned (status Jumped) unless jump_relock_frames
 // frames in a row say so: then it is the object, not a flip, and accepted.
@@ -104,6 +105,7 @@ struct PoseEstimate {
   double max_residual_px = 0;    // largest residual of a point that fed the pose
   double gate_px = 0;            // the gate this frame (0: off)
   double rotation_jump_rad = 0;  // from the last accepted pose (0 without one)
+  bool branch_switch = false;    // IPPE's other solution won on accumulated residuals
   // Share of the offered points that fed the pose (1 with no outlier).
   double inlier_ratio() const {
     return n_points + n_rejected > 0 ? double(n_points) / double(n_points + n_rejected) : 0.0;
@@ -184,6 +186,11 @@ class PoseEstimator {
   cv::Matx33d previous_rotation_ = cv::Matx33d::eye();
   cv::Vec3d previous_tvec_m_;
   int consecutive_jumps_ = 0;
+  bool have_previous2_ = false;  // the pose before the previous
+  cv::Matx33d previous2_rotation_ = cv::Matx33d::eye();
+  double ippe_cost_ours_ = 0.0, ippe_cost_other_ = 0.0;  // px², decayed sums
+  double ippe_next_ours_ = 0.0, ippe_next_other_ = 0.0;  // this frame's, if accepted
+  bool ippe_updated_ = false;
 };
 
 }  // namespace haptic::pose

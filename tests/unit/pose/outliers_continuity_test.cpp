@@ -1,0 +1,203 @@
+// The pose's outlier gate and its temporal continuity (src/pose/README.md,
+// "Outliers, continuity"): injected outlier tracks are rejected and the pose
+// stays right; a planar model over a long generated clip with pixel noise
+// never flips to IPPE's mirror solution; a sudden jump is refused, then
+// accepted when it persists.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+
+#include "cube_points.h"
+#include "pose/pose_estimator.h"
+
+using namespace haptic::pose;
+using namespace pose_test;
+
+namespace {
+
+CameraIntrinsics camera_of(const cv::Matx33d &k) {
+  CameraIntrinsics c;
+  c.fx_px = k(0, 0);
+  c.fy_px = k(1, 1);
+  c.principal_point_px = {k(0, 2), k(1, 2)};
+  return c;
+}
+
+cv::Matx33d rot(double rx, double ry, double rz) {
+  cv::Matx33d r;
+  cv::Rodrigues(cv::Vec3d(rx, 0, 0), r);
+  cv::Matx33d a, b;
+  cv::Rodrigues(cv::Vec3d(0, ry, 0), a);
+  cv::Rodrigues(cv::Vec3d(0, 0, rz), b);
+  return b * a * r;
+}
+
+}  // namespace
+
+TEST(Outliers, InjectedOutlierTracksAreRejectedAndThePoseStaysRight) {
+  const Cube cube;
+  for (const PoseMethod meth :
+       {PoseMethod::Posit, PoseMethod::Sqpnp, PoseMethod::Iterative, PoseMethod::Epnp}) {
+    for (const int n_bad : {3, 10}) {  // 11 % and 37 % of the 27 points
+      std::mt19937 rng(7 + n_bad);
+      PoseEstimatorOptions o;
+      o.method = meth;
+      PoseEstimator est(cube.file.model_points_m, camera_of(cube.k), o);
+      PoseEstimatorOptions og = o;  // the same method on the good points alone
+      og.max_residual_px = 0.0;
+      PoseEstimator good(cube.file.model_points_m, camera_of(cube.k), og);
+      std::uniform_real_distribution<double> off(15.0, 60.0), sign(-1.0, 1.0);
+      for (int f = 10; f < 20; ++f) {
+        std::vector<cv::Point2d> px = cube.image_px(f, 0.5, &rng);
+        std::vector<int> bad;
+        for (int i = 0; i < n_bad; ++i) {
+          const int row = int((7 * i + f) % px.size());
+          if (std::find(bad.begin(), bad.end(), row) != bad.end()) continue;
+          bad.push_back(row);
+          px[size_t(row)] += cv::Point2d(off(rng) * (sign(rng) < 0 ? -1 : 1), off(rng));
+        }
+        est.begin_frame();
+        for (size_t i = 0; i < px.size(); ++i) est.add_point(int(i), px[i]);
+        const PoseEstimate &e = est.estimate();
+        ASSERT_TRUE(e.valid()) << pose_method_name(meth) << " " << n_bad << ": "
+                               << pose_status_name(e.status);
+        const auto truth = cube.truth(f);
+        EXPECT_LT(rotation_error_deg(e.rotation, truth.rotation), 1.5)
+            << pose_method_name(meth) << " " << n_bad << " frame " << f;
+        // As good as the method on the good points alone (σ = 0.5 px: ~0.5°).
+        const cv::Matx33d r = e.rotation;
+        good.begin_frame();
+        for (size_t i = 0; i < px.size(); ++i)
+          if (std::find(bad.begin(), bad.end(), int(i)) == bad.end()) good.add_point(int(i), px[i]);
+        const PoseEstimate &g = good.estimate();
+        ASSERT_TRUE(g.valid());
+        EXPECT_LT(rotation_error_deg(r, g.rotation), 0.05)
+            << pose_method_name(meth) << " " << n_bad << " frame " << f;
+        EXPECT_EQ(e.n_rejected, int(bad.size())) << pose_method_name(meth) << " frame " << f;
+        EXPECT_LE(e.max_residual_px, e.gate_px);
+        EXPECT_LE(e.gate_px, o.max_residual_px);
+        for (size_t row = 0; row < px.size(); ++row) {
+          const bool is_bad = std::find(bad.begin(), bad.end(), int(row)) != bad.end();
+          EXPECT_EQ(est.rejected(int(row)), is_bad) << "row " << row << " frame " << f;
+          if (is_bad) {
+            EXPECT_GT(est.residual_px(int(row)), 10.0);
+          }
+        }
+        EXPECT_NEAR(e.inlier_ratio(), double(px.size() - bad.size()) / double(px.size()), 1e-9);
+      }
+    }
+  }
+}
+
+TEST(Outliers, NoGateKeepsEveryPoint) {
+  const Cube cube;
+  std::mt19937 rng(1);
+  PoseEstimatorOptions o;
+  o.method = PoseMethod::Sqpnp;
+  o.max_residual_px = 0.0;
+  PoseEstimator est(cube.file.model_points_m, camera_of(cube.k), o);
+  std::vector<cv::Point2d> px = cube.image_px(5, 0.0, &rng);
+  px[3] += cv::Point2d(40, 0);
+  est.begin_frame();
+  for (size_t i = 0; i < px.size(); ++i) est.add_point(int(i), px[i]);
+  const PoseEstimate &e = est.estimate();
+  ASSERT_TRUE(e.valid());
+  EXPECT_EQ(e.n_rejected, 0);
+  EXPECT_GT(rotation_error_deg(e.rotation, cube.truth(5).rotation), 0.5);  // pulled by it
+}
+
+// A 6 cm planar target (5×5 points) turning ±40° about x and y and
+// drifting at 0.6 m, 1800 frames (60 s at 30 fps), σ = 1 px.
+TEST(Continuity, CoplanarModelNeverFlipsOverALongClip) {
+  std::vector<cv::Point3d> model;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) model.emplace_back(0.015 * (i - 2), 0.015 * (j - 2), 0.0);
+  const cv::Matx33d k(576, 0, 319.5, 0, 576, 239.5, 0, 0, 1);
+  const int frames = 1800;
+  for (const PoseMethod meth : {PoseMethod::Ippe, PoseMethod::Posit, PoseMethod::Sqpnp}) {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    PoseEstimatorOptions o;
+    o.method = meth;
+    PoseEstimator est(model, camera_of(k), o);
+    int worst_frame = -1, not_valid = 0, lowest_error_flips = 0, run = 0, longest = 0, over = 0;
+    double worst = 0.0;
+    std::vector<cv::Point2d> px(model.size());
+    for (int f = 0; f < frames; ++f) {
+      const double t = f / 30.0;
+      const cv::Matx33d r =
+          rot(0.7 * std::sin(0.7 * t), 0.7 * std::sin(0.43 * t + 1.0), 0.3 * std::sin(0.2 * t));
+      const cv::Vec3d tr(0.04 * std::sin(0.3 * t), 0.03 * std::cos(0.5 * t), 0.6);
+      for (size_t i = 0; i < model.size(); ++i)
+        px[i] = project(k, r, tr, model[i]) + cv::Point2d(noise(rng), noise(rng));
+      est.begin_frame();
+      for (size_t i = 0; i < model.size(); ++i) est.add_point(int(i), px[i]);
+      const PoseEstimate &e = est.estimate();
+      const double err = e.valid() ? rotation_error_deg(e.rotation, r) : 0.0;
+      if (!e.valid()) ++not_valid;
+      if (err > worst) worst = err, worst_frame = f;
+      run = err > 15.0 ? run + 1 : 0;
+      longest = std::max(longest, run);
+      over += err > 15.0;
+      if (meth == PoseMethod::Ippe) {
+        // What taking IPPE's lower-error solution alone would have done.
+        std::vector<cv::Mat> rv, tv;
+        cv::Mat errs;
+        const int n = cv::solvePnPGeneric(model, px, k, cv::noArray(), rv, tv, false,
+                                          cv::SOLVEPNP_IPPE, cv::noArray(), cv::noArray(), errs);
+        int best = 0;
+        for (int i = 1; i < n; ++i)
+          if (errs.at<double>(i) < errs.at<double>(best)) best = i;
+        cv::Matx33d rb;
+        cv::Rodrigues(rv[size_t(best)], rb);
+        lowest_error_flips += rotation_error_deg(rb, r) > 20.0;
+      }
+    }
+    // Through a fronto-parallel view the two solutions cross and, with 1 px
+    // of noise on a 6 cm target, cannot be told apart for a few frames: the
+    // mirror may be taken there (errors up to ~35°), never for longer than
+    // 10 frames (1/3 s) and never kept, where the lower-error choice alone
+    // flips back and forth all through the clip.
+    EXPECT_LE(longest, 10) << pose_method_name(meth);
+    EXPECT_LT(over, frames / 50) << pose_method_name(meth);
+    EXPECT_LT(worst, 45.0) << pose_method_name(meth) << ": worst at frame " << worst_frame << ", "
+                           << lowest_error_flips << " flips of the lowest-error choice, "
+                           << not_valid << " refused, " << over << " over 15°, longest " << longest;
+    EXPECT_LT(not_valid, frames / 100) << pose_method_name(meth);
+    if (meth == PoseMethod::Ippe) {
+      EXPECT_GT(lowest_error_flips, 10);  // the clip is ambiguous
+    }
+  }
+}
+
+TEST(Continuity, AJumpIsRefusedThenAcceptedWhenItPersists) {
+  const Cube cube;
+  std::mt19937 rng(2);
+  PoseEstimatorOptions o;
+  o.method = PoseMethod::Sqpnp;
+  PoseEstimator est(cube.file.model_points_m, camera_of(cube.k), o);
+  const auto feed = [&](const cv::Matx33d &r, const cv::Vec3d &t) -> const PoseEstimate & {
+    est.begin_frame();
+    for (size_t i = 0; i < cube.file.model_points_m.size(); ++i)
+      est.add_point(int(i), project(cube.k, r, t, cube.file.model_points_m[i]));
+    return est.estimate();
+  };
+  const auto truth = cube.truth(0);
+  ASSERT_TRUE(feed(truth.rotation, truth.translation_m).valid());
+  const cv::Matx33d turned = rot(0.0, 0.0, 0.6) * truth.rotation;  // 34° in one frame
+  for (int i = 1; i < o.jump_relock_frames; ++i) {
+    const PoseEstimate &e = feed(turned, truth.translation_m);
+    EXPECT_EQ(e.status, PoseStatus::Jumped) << i;
+    EXPECT_NEAR(e.rotation_jump_rad, 0.6, 1e-3);
+  }
+  const PoseEstimate &e = feed(turned, truth.translation_m);  // it persists: the object did turn
+  ASSERT_TRUE(e.valid());
+  EXPECT_LT(rotation_error_deg(e.rotation, turned), 1e-3);
+  const PoseEstimate &small = feed(rot(0.0, 0.0, 0.1) * turned, truth.translation_m);
+  EXPECT_TRUE(small.valid());  // 5.7°: motion, not a jump
+}
