@@ -90,8 +90,8 @@ enum {
   PROP_ANGULAR_BETA,
 };
 
-constexpr double kLinearMinCutoffHz = 2.0, kLinearBeta = 20.0;   // Hz, Hz·s²/m
-constexpr double kAngularMinCutoffHz = 2.0, kAngularBeta = 0.5;  // Hz, Hz·s²/rad
+constexpr double kLinearMinCutoffHz = 2.0, kLinearBeta = 1.0;    // Hz, Hz·s²/m
+constexpr double kAngularMinCutoffHz = 2.0, kAngularBeta = 0.1;  // Hz, Hz·s²/rad
 
 // The properties, with their defaults: the estimator's and the velocity's
 // from src/pose; the camera overrides (0 or negative: the model file's, else

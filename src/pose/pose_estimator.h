@@ -68,7 +68,10 @@ enum class PoseStatus {
 const char *pose_status_name(PoseStatus s);
 
 struct PoseEstimatorOptions {
-  PoseMethod method = PoseMethod::Posit;
+  // Iterative by measurement (README.md, "Default method"): as accurate as
+  // SQPnP on the cube at σ = 1 px, the most accurate on real footage, and
+  // continuous (it starts from the last pose).
+  PoseMethod method = PoseMethod::Iterative;
   bool refine = false;  // cv::solvePnPRefineLM after the method
   PositOptions posit;   // also supplies the planarity threshold for every method
   // Outlier gate: no point whose reprojection is further than this from its

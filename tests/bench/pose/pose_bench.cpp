@@ -18,7 +18,11 @@
 
 #include <opencv2/video/tracking.hpp>
 
+#include <opencv2/core/utility.hpp>
+
 #include "pose/euler.h"
+#include "pose/one_euro_filter.h"
+#include "pose/track_reacquirer.h"
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"
 #include "synth/cube.h"
@@ -127,6 +131,170 @@ void print_row(const char *method, bool refine, const std::string &input, Row &r
       r.valid < r.frames ? (" (" + std::to_string(r.frames - r.valid) + " invalid)").c_str() : "");
 }
 
+// --- the targets ----------------------------------------------------
+
+double sine_lag_frames(const pose::OneEuroOptions &fo, double amplitude, double noise_std,
+                       double te_s) {
+  std::vector<double> err(101, 0.0);
+  for (int run = 0; run < 20; ++run) {
+    std::mt19937 rng(900u + unsigned(run));
+    std::normal_distribution<double> noise(0.0, noise_std);
+    pose::OneEuroFilter3 f(fo);
+    std::vector<double> clean, out;
+    for (int i = 0; i < 300; ++i) {
+      const double x = amplitude * std::sin(2.0 * 3.14159265358979 * 1.0 * i * te_s);
+      clean.push_back(x);
+      out.push_back(f.filter(cv::Vec3d(x + noise(rng), noise(rng), noise(rng)), te_s)[0]);
+    }
+    for (int d = 0; d <= 100; ++d) {
+      const double dd = 0.1 * d;
+      for (size_t i = 30; i < out.size(); ++i) {
+        const double at = double(i) - dd;
+        const size_t j = size_t(at);
+        const double fr = at - double(j);
+        const double ref = clean[j] * (1.0 - fr) + clean[std::min(j + 1, clean.size() - 1)] * fr;
+        err[size_t(d)] += (out[i] - ref) * (out[i] - ref);
+      }
+    }
+  }
+  return 0.1 * double(std::min_element(err.begin(), err.end()) - err.begin());
+}
+
+// Rotation error median and the angular velocity error median (% of |ω|),
+// raw and after the 1€ filter, and the filter's lag (frames: the delay that
+// best aligns the filtered ω with the true one), for one method at σ px.
+void velocity_filter_rows(const synth::SceneRenderer &scene, const synth::CubeModelFile &file,
+                          const pose::CameraIntrinsics &camera, const cv::Matx33d &k,
+                          pose::PoseMethod method, double sigma, int frames, int runs,
+                          const pose::OneEuroOptions &fo) {
+  Stats rot, raw_pct, filt_pct, rot_all;
+  std::vector<double> lag_err(8, 0.0);
+  for (int run = 0; run < runs; ++run) {
+    std::mt19937 rng(500u + unsigned(run));
+    std::normal_distribution<double> noise(0.0, sigma);
+    pose::PoseEstimatorOptions o;
+    o.method = method;
+    pose::PoseEstimator est(file.model_points_m, camera, o);
+    pose::PoseVelocityEstimator vel;
+    pose::OneEuroFilter3 filt(fo);
+    std::vector<cv::Vec3d> truth_w, filt_w;
+    for (int f = 0; f < frames; ++f) {
+      const synth::PoseTruth truth = scene.truth(f).pose;
+      est.begin_frame();
+      for (size_t i = 0; i < file.model_points_m.size(); ++i)
+        est.add_point(int(i), project(k, truth, file.model_points_m[i]) +
+                                  cv::Point2d(noise(rng), noise(rng)));
+      const pose::PoseEstimate &e = est.estimate();
+      if (!e.valid()) continue;
+      rot.add(cv::norm(pose::rotation_log(e.rotation * truth.rotation.t())) * kDeg);
+      const pose::PoseVelocity &v = vel.update(e.rotation, e.translation_m, scene.pts_ns(f));
+      if (!v.valid()) continue;
+      const double ratio = 1e9 / scene.params().fps / double(v.dt_ns);
+      const cv::Vec3d w = truth.angular_velocity_rad_s * ratio;
+      const cv::Vec3d wf = filt.filter(v.angular_rad_s, 1e-9 * double(v.dt_ns));
+      if (f > 5) {
+        raw_pct.add(100.0 * cv::norm(v.angular_rad_s - w) / cv::norm(w));
+        filt_pct.add(100.0 * cv::norm(wf - w) / cv::norm(w));
+      }
+      truth_w.push_back(w);
+      filt_w.push_back(wf);
+    }
+    for (int d = 0; d < 8; ++d)
+      for (size_t i = 10; i < filt_w.size(); ++i)
+        lag_err[size_t(d)] += std::pow(cv::norm(filt_w[i] - truth_w[i - size_t(d)]), 2);
+  }
+  // The cube turns at a constant ω, where a delay cannot be seen: the lag is
+  // measured on a known signal, a 1 Hz swing of amplitude |ω| at 30 fps with
+  // the raw ω's own noise (the std of its error here, per component), as the
+  // delay (0.1-frame steps, linear interpolation) that best aligns the
+  // filtered swing with the clean one.
+  double noise_var = 0.0;
+  for (double x : raw_pct.v) noise_var += x * x;
+  const double w_abs = cv::norm(scene.truth(1).pose.angular_velocity_rad_s);
+  const double noise_std =
+      raw_pct.v.empty() ? 0.0
+                        : std::sqrt(noise_var / double(raw_pct.v.size()) / 3.0) / 100.0 * w_abs;
+  const double lag = sine_lag_frames(fo, w_abs, noise_std, 1.0 / scene.params().fps);
+  (void)lag_err;
+  std::printf(
+      "%-10s σ=%.1f  rot° median %.3f  p95 %.3f | ω err median %% of |ω|: raw %.0f %%, "
+      "1€ (min %.1f Hz, β %.3f) %.0f %%, lag %.1f frames\n",
+      pose::pose_method_name(method), sigma, rot.median(), rot.p95(), raw_pct.median(),
+      fo.min_cutoff_hz, fo.beta, filt_pct.median(), lag);
+}
+
+// ~170 points on the cube's faces seen in frame 0, tracked by LK through the
+// rendered 640×480 frames, posed, gated, re-acquired and filtered per frame
+// on one thread: the 6DOF chain's own cost (render excluded, as decode is).
+void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics &camera,
+                const cv::Matx33d &k, int frames) {
+  cv::setNumThreads(1);
+  const double h = 0.5 * scene.cube()->model_file(0).edge_m;
+  const synth::PoseTruth t0 = scene.truth(0).pose;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-0.9 * h, 0.9 * h);
+  std::vector<cv::Point3d> model;
+  for (int face = 0; face < 6 && model.size() < 170; ++face) {
+    const int axis = face / 2;
+    const double side = face % 2 ? -h : h;
+    cv::Vec3d n(0, 0, 0);
+    n[axis] = side > 0 ? 1 : -1;
+    const cv::Vec3d c = t0.rotation * (n * h) + t0.translation_m;
+    if ((t0.rotation * n).dot(c) > -0.3 * cv::norm(c)) continue;  // turned away
+    for (int i = 0; i < 60; ++i) {
+      cv::Vec3d p(u(rng), u(rng), u(rng));
+      p[axis] = side;
+      model.emplace_back(p[0], p[1], p[2]);
+    }
+  }
+  pose::PoseEstimatorOptions o;
+  o.method = pose::PoseMethod::Iterative;
+  pose::PoseEstimator est(model, camera, o);
+  pose::TrackReacquirer rq(model.size());
+  pose::PoseVelocityEstimator vel;
+  pose::OneEuroFilter3 lin, ang;
+  std::vector<cv::Mat> gray(static_cast<size_t>(frames));
+  for (int f = 0; f < frames; ++f) scene.render_gray(f, gray[size_t(f)]);
+  std::vector<cv::Point2f> p0, p1;
+  for (const auto &m : model) p0.emplace_back(project(k, t0, m));
+  std::vector<unsigned char> st;
+  std::vector<float> err;
+  Stats us;
+  int lost = 0, reacq = 0;
+  for (int f = 0; f < frames; ++f) {
+    const auto a = std::chrono::steady_clock::now();
+    if (f > 0)
+      cv::calcOpticalFlowPyrLK(gray[size_t(f) - 1], gray[size_t(f)], p0, p1, st, err,
+                               cv::Size(21, 21), 3);
+    else
+      p1 = p0, st.assign(p0.size(), 1);
+    rq.begin_frame(gray[size_t(f)]);
+    est.begin_frame();
+    for (size_t i = 0; i < model.size(); ++i) {
+      cv::Point2d q;
+      if (rq.position(int(i), st[i] != 0, cv::Point2d(p1[i]), &q)) est.add_point(int(i), q);
+    }
+    const pose::PoseEstimate &e = est.estimate();
+    rq.end_frame(est);
+    if (e.valid()) {
+      const pose::PoseVelocity &v = vel.update(e.rotation, e.translation_m, scene.pts_ns(f));
+      if (v.valid()) {
+        lin.filter(v.linear_m_s, 1e-9 * double(v.dt_ns));
+        ang.filter(v.angular_rad_s, 1e-9 * double(v.dt_ns));
+      }
+    }
+    const auto b = std::chrono::steady_clock::now();
+    if (f > 0) us.add(std::chrono::duration<double, std::micro>(b - a).count());
+    p0 = p1;
+    lost += rq.lost_this_frame();
+    reacq += rq.reacquired_this_frame();
+  }
+  std::printf(
+      "chain (LK + gate + re-acquire + iterative + 1€), %zu points, 640×480, one thread: "
+      "%.2f ms/frame median, %.2f p95; %d rejected, %d re-acquired over %d frames\n",
+      model.size(), us.median() / 1000.0, us.p95() / 1000.0, lost, reacq, frames);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -217,6 +385,16 @@ int main(int argc, char **argv) {
   std::printf(
       "V, ω: |estimate − truth| of the relative-rotation velocity, eq. (32) and the log map;\n"
       "ωeul: eq. (34)/(35) on the estimated poses against eq. (34) on the true poses.\n"
-      "µs: estimate + velocity per frame, this machine, one thread.\n");
+      "µs: estimate + velocity per frame, this machine, one thread.\n\n");
+  // The default 1€ options of posit-pose (gst/elements/gstpositpose.cpp).
+  const pose::OneEuroOptions fo{2.0, 0.1, 1.0};
+  for (const pose::PoseMethod m : methods)
+    velocity_filter_rows(scene, file, camera, k, m, 1.0, frames, runs, fo);
+  for (const double mc : {1.5, 2.0, 2.5, 3.0})
+    for (const double beta : {0.0, 0.01, 0.03, 0.1})
+      velocity_filter_rows(scene, file, camera, k, pose::PoseMethod::Iterative, 1.0, frames, runs,
+                           pose::OneEuroOptions{mc, beta, 1.0});
+  std::printf("\n");
+  chain_cost(scene, camera, k, frames);
   return 0;
 }
