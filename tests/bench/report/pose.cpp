@@ -6,25 +6,153 @@
 // covers estimate + velocity; per run the median over frames, reported as
 // the median of runs with min–max. One thread.
 //
-// Writes pose.csv.
+// Then the real-texture row: a box textured with photographs (OpenCV's
+// sample images, when /work/data or HAPTIC_PHOTOS has them; generated
+// textures otherwise, said in the CSV), a webcam's camera (f = 600 px,
+// 640×480, 25 fps), blur and noise, a hand's to-and-fro motion, ~170 model
+// points from frame 0 (src/pose/README.md). The chain per frame: LK of the
+// model points (featuretrack's tracker), the outlier gate and re-acquisition,
+// the pose, the velocity and its 1€ filter. Error against the known motion
+// per third of the clip (how it grows), tracks rejected and re-acquired, the
+// largest residual of a point that fed the pose.
+//
+// Writes pose.csv and pose_box.csv.
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "pose/euler.h"
 #include "pose/pose_estimator.h"
+#include "pose/one_euro_filter.h"
 #include "pose/pose_velocity.h"
+#include "pose/track_reacquirer.h"
 #include "report_util.h"
 #include "synth/cube.h"
 #include "synth/scene.h"
+#include "synth/textured_box.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/video/tracking.hpp>
 
 namespace pose = haptic::pose;
 namespace synth = haptic::synth;
 
 namespace report {
+
+namespace {
+
+std::vector<cv::Mat> photographs(std::string *source) {
+  const char *env = std::getenv("HAPTIC_PHOTOS");
+  const std::string dir = env ? env : "/work/data/x/usr/share/doc/opencv-doc/examples/data";
+  std::vector<cv::Mat> out;
+  for (const char *name : {"baboon.jpg", "fruits.jpg", "lena.jpg", "graf1.png", "building.jpg",
+                           "home.jpg", "board.jpg"}) {
+    cv::Mat m = cv::imread(dir + "/" + name, cv::IMREAD_GRAYSCALE);
+    if (!m.empty()) out.push_back(m);
+  }
+  *source = out.size() >= 3 ? "photographs" : "generated";
+  if (out.size() < 3) {
+    out.clear();
+    for (uint32_t i = 0; i < 7; ++i) out.push_back(synth::random_texture({400, 300}, 40 + i));
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_pose_box(const Options &o) {
+  std::string source;
+  std::vector<cv::Mat> tex = photographs(&source);
+  const cv::Mat background = tex.back();
+  tex.pop_back();
+  synth::TexturedBoxParams bp;
+  const int frames = o.quick ? 75 : 300;
+  const synth::TexturedBox box(bp, tex, background);
+  const synth::CubeModelFile file = box.model_file(0, 170);
+  const cv::Matx33d k = box.camera_matrix();
+  pose::CameraIntrinsics camera;
+  camera.fx_px = k(0, 0);
+  camera.fy_px = k(1, 1);
+  camera.principal_point_px = {k(0, 2), k(1, 2)};
+  std::vector<cv::Mat> gray(static_cast<size_t>(frames));
+  for (int f = 0; f < frames; ++f) box.render(f, gray[size_t(f)]);
+
+  Csv csv(o.out_dir + "/pose_box.csv",
+          "method,texture,points,segment,frames,valid,rot_err_median_deg,rot_err_p95_deg,"
+          "trans_err_median_pct,angvel_err_median_pct,angvel_filtered_err_median_pct,"
+          "fed_points_median,rejected,reacquired,max_fed_residual_px,ms_median");
+  for (const pose::PoseMethod m : {pose::PoseMethod::Iterative, pose::PoseMethod::Sqpnp,
+                                   pose::PoseMethod::Posit, pose::PoseMethod::Epnp}) {
+    pose::PoseEstimatorOptions eo;
+    eo.method = m;
+    pose::PoseEstimator est(file.model_points_m, camera, eo);
+    pose::TrackReacquirer rq(file.model_points_m.size());
+    pose::PoseVelocityEstimator vel;
+    pose::OneEuroFilter3 ang(pose::OneEuroOptions{2.0, 0.1, 1.0});
+    std::vector<cv::Point2f> p0(file.image_points_px.begin(), file.image_points_px.end()), p1;
+    std::vector<unsigned char> alive(p0.size(), 1), st;
+    std::vector<float> err;
+    const int segments = 3;
+    for (int seg = 0; seg < segments; ++seg) {
+      std::vector<double> rot, trans, w_raw, w_filt, fed, ms;
+      int valid = 0, n = 0, rejected = 0, reacquired = 0;
+      double max_fed = 0.0;
+      for (int f = seg * frames / segments; f < (seg + 1) * frames / segments; ++f, ++n) {
+        const auto t0 = Clock::now();
+        if (f > 0) {
+          cv::calcOpticalFlowPyrLK(gray[size_t(f) - 1], gray[size_t(f)], p0, p1, st, err,
+                                   cv::Size(21, 21), 3);
+          for (size_t i = 0; i < p0.size(); ++i) alive[i] = alive[i] && st[i];
+          p0 = p1;
+        }
+        rq.begin_frame(gray[size_t(f)]);
+        est.begin_frame();
+        for (size_t i = 0; i < p0.size(); ++i) {
+          cv::Point2d q;
+          if (rq.position(int(i), alive[i] != 0, cv::Point2d(p0[i]), &q)) est.add_point(int(i), q);
+        }
+        const pose::PoseEstimate &e = est.estimate();
+        rq.end_frame(est);
+        pose::PoseVelocity v;
+        cv::Vec3d wf;
+        if (e.valid()) {
+          v = vel.update(e.rotation, e.translation_m, box.pts_ns(f));
+          if (v.valid()) wf = ang.filter(v.angular_rad_s, 1e-9 * double(v.dt_ns));
+        }
+        ms.push_back(elapsed_ms(t0, Clock::now()));
+        rejected += rq.lost_this_frame();
+        reacquired += rq.reacquired_this_frame();
+        if (!e.valid()) continue;
+        ++valid;
+        const synth::PoseTruth t = box.pose(f);
+        rot.push_back(cv::norm(pose::rotation_log(e.rotation * t.rotation.t())) * 180.0 / M_PI);
+        trans.push_back(100.0 * cv::norm(e.translation_m - t.translation_m) /
+                        cv::norm(t.translation_m));
+        fed.push_back(e.n_points);
+        max_fed = std::max(max_fed, e.max_residual_px);
+        if (v.valid() && cv::norm(t.angular_velocity_rad_s) > 0.05) {
+          w_raw.push_back(100.0 * cv::norm(v.angular_rad_s - t.angular_velocity_rad_s) /
+                          cv::norm(t.angular_velocity_rad_s));
+          w_filt.push_back(100.0 * cv::norm(wf - t.angular_velocity_rad_s) /
+                           cv::norm(t.angular_velocity_rad_s));
+        }
+      }
+      char segment[32];
+      std::snprintf(segment, sizeof segment, "%.1f-%.1f s", seg * frames / segments / bp.fps,
+                    (seg + 1) * frames / segments / bp.fps);
+      std::fprintf(csv.file(), "%s,%s,%zu,%s,%d,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.0f,%d,%d,%.2f,%.3f\n",
+                   pose::pose_method_name(m), source.c_str(), file.model_points_m.size(), segment,
+                   n, valid, quantile(rot, 0.5), quantile(rot, 0.95), quantile(trans, 0.5),
+                   quantile(w_raw, 0.5), quantile(w_filt, 0.5), quantile(fed, 0.5), rejected,
+                   reacquired, max_fed, quantile(ms, 0.5));
+    }
+  }
+  return 0;
+}
 
 int run_pose(const Options &o) {
   cv::setNumThreads(1);
@@ -123,8 +251,9 @@ int run_pose(const Options &o) {
                        quantile(trans, 0.95), quantile(angvel, 0.5), quantile(angvel, 0.95),
                        invalid, fallbacks, total, s.median, s.min, s.max);
         }
+  const int box_rc = run_pose_box(o);
   cv::setNumThreads(-1);
-  return 0;
+  return box_rc;
 }
 
 }  // namespace report
