@@ -13,6 +13,16 @@
  *   polishes it with cv::solvePnPRefineLM. Coplanar points (POSIT needs 3D
  *   spread), a solver that finds no pose and a pose with a point behind the
  *   camera fall back to another solver; see src/pose/pose_estimator.h.
+ * - Outliers (src/pose/README.md): tracks whose reprojection is more than
+ *   max-residual px (or less, with good tracks) off are rejected by a
+ *   residual gate around the method and cv::solvePnPRansac, marked
+ *   GST_HAPTIC_TRACK_LOST in the tracks meta, feed no pose, and are
+ *   re-acquired (reacquire=true) by Lucas-Kanade from where the pose puts
+ *   them; re-acquired points are followed here and written into the tracks
+ *   meta. The motion meta's confidence is the share of points kept. IPPE's
+ *   two solutions: the one continuous with the last poses; a pose that jumps
+ *   more than 20° or 25 % of its distance is refused for that frame (pose
+ *   meta not valid) unless it persists.
  * - Euler angles of R = Rz·Ry·Rx, eq. (25)/(28)/(31), with atan2 (principal
  *   branch, θy in [−90°, 90°]).
  * - Linear velocity ΔT/Δt, eq. (32)/(33), m/s in the camera frame (x right,
@@ -22,7 +32,9 @@
  *   Euler angles, eq. (34)/(35) (angular-velocity=euler, unwrapped across
  *   ±180°). Δt by the chain's one time-stamp policy, haptic::FrameClock
  *   (src/motion/frame_clock.h): PTS, else the buffer duration, else the caps
- *   frame rate, exactly as featuretrack computes the tracks' Δt.
+ *   frame rate, exactly as featuretrack computes the tracks' Δt. Both
+ *   velocities then go through a 1€ filter (Casiez et al. 2012;
+ *   linear-/angular-min-cutoff and -beta; 0 and 0: none).
  *
  * Every buffer with a #GstHapticTracksMeta gets a #GstHapticPoseMeta and a
  * #GstHapticMotionMeta (units metres, all six degrees of freedom valid when a

@@ -84,7 +84,8 @@ int run_pose_box(const Options &o) {
   Csv csv(o.out_dir + "/pose_box.csv",
           "method,texture,points,segment,frames,valid,rot_err_median_deg,rot_err_p95_deg,"
           "trans_err_median_pct,angvel_err_median_pct,angvel_filtered_err_median_pct,"
-          "fed_points_median,rejected,reacquired,max_fed_residual_px,ms_median");
+          "fed_points_median,rejected,reacquired,max_fed_residual_px,fed_drift_median_px,"
+          "fed_drift_p95_px,ms_median");
   for (const pose::PoseMethod m : {pose::PoseMethod::Iterative, pose::PoseMethod::Sqpnp,
                                    pose::PoseMethod::Posit, pose::PoseMethod::Epnp}) {
     pose::PoseEstimatorOptions eo;
@@ -96,9 +97,11 @@ int run_pose_box(const Options &o) {
     std::vector<cv::Point2f> p0(file.image_points_px.begin(), file.image_points_px.end()), p1;
     std::vector<unsigned char> alive(p0.size(), 1), st;
     std::vector<float> err;
+    std::vector<unsigned char> fed_at(p0.size(), 0);
+    std::vector<cv::Point2d> fed_px(p0.size());
     const int segments = 3;
     for (int seg = 0; seg < segments; ++seg) {
-      std::vector<double> rot, trans, w_raw, w_filt, fed, ms;
+      std::vector<double> rot, trans, w_raw, w_filt, fed, ms, drift;
       int valid = 0, n = 0, rejected = 0, reacquired = 0;
       double max_fed = 0.0;
       for (int f = seg * frames / segments; f < (seg + 1) * frames / segments; ++f, ++n) {
@@ -113,7 +116,8 @@ int run_pose_box(const Options &o) {
         est.begin_frame();
         for (size_t i = 0; i < p0.size(); ++i) {
           cv::Point2d q;
-          if (rq.position(int(i), alive[i] != 0, cv::Point2d(p0[i]), &q)) est.add_point(int(i), q);
+          fed_at[i] = rq.position(int(i), alive[i] != 0, cv::Point2d(p0[i]), &q);
+          if (fed_at[i]) est.add_point(int(i), q), fed_px[i] = q;
         }
         const pose::PoseEstimate &e = est.estimate();
         rq.end_frame(est);
@@ -133,6 +137,14 @@ int run_pose_box(const Options &o) {
         trans.push_back(100.0 * cv::norm(e.translation_m - t.translation_m) /
                         cv::norm(t.translation_m));
         fed.push_back(e.n_points);
+        // How far what fed the pose is from the truth (px): the tracks' drift.
+        for (size_t i = 0; i < p0.size(); ++i) {
+          if (!fed_at[i] || est.rejected(int(i))) continue;
+          const cv::Vec3d x = t.rotation * cv::Vec3d(file.model_points_m[i]) + t.translation_m;
+          const cv::Point2d truth_px(k(0, 0) * x[0] / x[2] + k(0, 2),
+                                     k(1, 1) * x[1] / x[2] + k(1, 2));
+          drift.push_back(cv::norm(fed_px[i] - truth_px));
+        }
         max_fed = std::max(max_fed, e.max_residual_px);
         if (v.valid() && cv::norm(t.angular_velocity_rad_s) > 0.05) {
           w_raw.push_back(100.0 * cv::norm(v.angular_rad_s - t.angular_velocity_rad_s) /
@@ -144,11 +156,13 @@ int run_pose_box(const Options &o) {
       char segment[32];
       std::snprintf(segment, sizeof segment, "%.1f-%.1f s", seg * frames / segments / bp.fps,
                     (seg + 1) * frames / segments / bp.fps);
-      std::fprintf(csv.file(), "%s,%s,%zu,%s,%d,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.0f,%d,%d,%.2f,%.3f\n",
+      std::fprintf(csv.file(),
+                   "%s,%s,%zu,%s,%d,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.0f,%d,%d,%.2f,%.2f,%.2f,%.3f\n",
                    pose::pose_method_name(m), source.c_str(), file.model_points_m.size(), segment,
                    n, valid, quantile(rot, 0.5), quantile(rot, 0.95), quantile(trans, 0.5),
                    quantile(w_raw, 0.5), quantile(w_filt, 0.5), quantile(fed, 0.5), rejected,
-                   reacquired, max_fed, quantile(ms, 0.5));
+                   reacquired, max_fed, quantile(drift, 0.5), quantile(drift, 0.95),
+                   quantile(ms, 0.5));
     }
   }
   return 0;
