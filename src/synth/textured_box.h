@@ -24,8 +24,8 @@ struct TexturedBoxParams {
   cv::Size image_size_px{640, 480};
   double fps = 25.0;
   double focal_length_px = 600.0;                  // a VGA webcam's (~56° horizontal field)
-  cv::Vec3d size_m{0.12, 0.09, 0.06};              // edges along model x, y, z
-  cv::Vec3d position_m{0.0, 0.0, 0.45};            // centre at t = 0
+  cv::Vec3d size_m{0.14, 0.10, 0.07};              // edges along model x, y, z
+  cv::Vec3d position_m{0.0, 0.0, 0.40};            // centre at t = 0
   cv::Vec3d initial_rotation_rad{0.5, -0.6, 0.1};  // rotation vector
   // The hand: each axis swings as amplitude · sin(2π f t) (rotation vector
   // about the initial pose, rad; translation, m).
@@ -54,7 +54,7 @@ class TexturedBox {
   // Up to n_points Shi-Tomasi corners of frame `frame` (at least
   // min_distance_px apart, ≥ 6 px inside a face seen at ≥ 25° from edge-on),
   // back-projected onto the box: model_points (m), image_points (px), camera.
-  CubeModelFile model_file(int frame, int n_points, double min_distance_px = 10.0) const;
+  CubeModelFile model_file(int frame, int n_points, double min_distance_px = 8.0) const;
 
  private:
   // Face hit by the ray through pixel (x, y) under pose (r, t): 0..5 or -1;
