@@ -27,8 +27,24 @@ void TrackReacquirer::reset() {
   std::fill(own_ok_.begin(), own_ok_.end(), 0);
   std::fill(reprojected_ok_.begin(), reprojected_ok_.end(), 0);
   have_previous_luma_ = false;
+  have_previous_pyramid_ = have_pyramid_ = false;
   lost_now_ = reacquired_now_ = 0;
   lost_total_ = reacquired_total_ = 0;
+}
+
+// One pyramid per frame for both LK calls (cv::buildOpticalFlowPyramid, the
+// window and levels LK uses), and the previous frame's, kept from the last
+// frame or built from its luma.
+void TrackReacquirer::build_pyramid() {
+  const cv::Size win(options_.window_px, options_.window_px);
+  if (!have_pyramid_) {
+    cv::buildOpticalFlowPyramid(luma_, pyramid_, win, options_.pyramid_levels);
+    have_pyramid_ = true;
+  }
+  if (!have_previous_pyramid_) {
+    cv::buildOpticalFlowPyramid(previous_luma_, previous_pyramid_, win, options_.pyramid_levels);
+    have_previous_pyramid_ = true;
+  }
 }
 
 int TrackReacquirer::n_lost() const {
@@ -41,6 +57,7 @@ static bool inside(const cv::Point2f &p, const cv::Mat &m) {
 
 void TrackReacquirer::begin_frame(const cv::Mat &luma) {
   luma_ = luma;
+  have_pyramid_ = false;
   lost_now_ = reacquired_now_ = 0;
   std::fill(has_upstream_.begin(), has_upstream_.end(), 0);
   std::fill(own_ok_.begin(), own_ok_.end(), 0);
@@ -60,7 +77,8 @@ void TrackReacquirer::begin_frame(const cv::Mat &luma) {
     }
   if (from_.empty()) return;
   to_ = from_;
-  cv::calcOpticalFlowPyrLK(previous_luma_, luma_, from_, to_, lk_status_, lk_error_,
+  build_pyramid();
+  cv::calcOpticalFlowPyrLK(previous_pyramid_, pyramid_, from_, to_, lk_status_, lk_error_,
                            cv::Size(options_.window_px, options_.window_px),
                            options_.pyramid_levels);
   for (size_t i = 0; i < from_rows_.size(); ++i) {
@@ -157,10 +175,19 @@ void TrackReacquirer::end_frame(const PoseEstimator &est) {
     std::fill(reprojected_ok_.begin(), reprojected_ok_.end(), 0);
   }
   if (!luma_.empty() && luma_.type() == CV_8UC1) {
+    // The next frame's "previous": this frame's pyramid when one was built,
+    // else the luma (its pyramid is built only when a row needs LK then).
+    if (have_pyramid_) {
+      std::swap(previous_pyramid_, pyramid_);
+      have_previous_pyramid_ = true;
+    } else {
+      have_previous_pyramid_ = false;
+    }
     luma_.copyTo(previous_luma_);  // reuses previous_luma_'s buffer once grown
     have_previous_luma_ = true;
   } else {
     have_previous_luma_ = false;
+    have_previous_pyramid_ = false;
   }
   luma_ = cv::Mat();
 }

@@ -78,8 +78,12 @@ class TrackReacquirer {
   std::vector<cv::Point2d> upstream_px_;
   std::vector<unsigned char> has_upstream_;
 
+  void build_pyramid();
+
   cv::Mat previous_luma_, luma_;
   bool have_previous_luma_ = false;
+  std::vector<cv::Mat> pyramid_, previous_pyramid_;
+  bool have_pyramid_ = false, have_previous_pyramid_ = false;
   // LK buffers, reused.
   std::vector<cv::Point2f> from_, to_;
   std::vector<int> from_rows_;
