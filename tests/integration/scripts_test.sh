@@ -162,9 +162,9 @@ expect_usage "playbin.sh 6dof without model" "needs --model" \
 expect_usage "hapticplay record: and --record" "both name the one file" \
   hapticplay "$dir/pan.webm" --device "record:$dir/x1.csv" --record "$dir/x2.csv"
 [ ! -e "$dir/x1.csv" ] && [ ! -e "$dir/x2.csv" ] || fail "hapticplay record: and --record wrote a file"
-expect_usage "6dof-cube.sh bad method" "posit, epnp, sqpnp, iterative or ippe" \
+expect_usage "6dof-cube.sh bad method" "iterative, posit, epnp, sqpnp or ippe" \
   bash "$src/pipelines/6dof-cube.sh" --method bogus
-expect_usage "6dof-cube.sh bad method with files" "posit, epnp, sqpnp, iterative or ippe" \
+expect_usage "6dof-cube.sh bad method with files" "iterative, posit, epnp, sqpnp or ippe" \
   bash "$src/pipelines/6dof-cube.sh" "$dir/cube.webm" "$dir/cube.yml" --method bogus
 expect_usage "hapticplay old spelling of tau-max" "spelled --tau-max" \
   hapticplay "$dir/cube.webm" --scene 6dof --model "$dir/cube.yml" --taumax 0.1

@@ -267,7 +267,9 @@ void expect_degenerate(const std::vector<cv::Point3d> &model, pose::PositStatus 
   pose::CameraIntrinsics cam;
   cam.fx_px = cam.fy_px = 800;
   cam.principal_point_px = cv::Point2d(320, 240);
-  pose::PoseEstimator est(model, cam, pose::PoseEstimatorOptions());
+  pose::PoseEstimatorOptions posit_options;
+  posit_options.method = pose::PoseMethod::Posit;  // the method that must fall back here
+  pose::PoseEstimator est(model, cam, posit_options);
   est.begin_frame();
   for (size_t i = 0; i < model.size(); ++i)
     est.add_point(static_cast<int>(i), cv::Point2d(800 * img[i].x + 320, 800 * img[i].y + 240));
