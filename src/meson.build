@@ -12,3 +12,5 @@ subdir('pose')      # haptic_pose_dep: model file, camera, POSIT and solvePnP, E
 subdir('spidar')    # haptic_spidar_dep: protocol, kinematics, tension QP, transports, servo
 subdir('synth')     # haptic_synth_dep: scenes with exact ground truth
 subdir('overlay')   # haptic_overlay_dep: tracks, region and force drawn on a frame
+subdir('evdev')     # haptic_evdev_dep: force-feedback joysticks, wheels, gamepads (Linux evdev)
+subdir('audio')     # haptic_audio_dep: force to a carrier's envelope for shakers and voice coils
