@@ -17,7 +17,8 @@ enum class FfMode {
 
 // ff.rst's direction word for a force (fx, fy) in the device frame (x right,
 // y up): 0x0000 down, 0x4000 left, 0x8000 up, 0xC000 right, i.e. the angle
-// from "down", counter-clockwise seen from the user, in 1/65536 turns.
+// turning from "down" toward "left", in 1/65536 turns; the word d points
+// along (-sin d, -cos d).
 uint16_t direction_word(double fx_n, double fy_n);
 // The angle of a direction word in degrees (0 down, 90 left, 180 up, 270 right).
 double direction_degrees(uint16_t word);

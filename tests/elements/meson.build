@@ -28,3 +28,20 @@ exe = executable('elements-positpose',
   dependencies : [gst_dep, gstbase_dep, gstcheck_dep, hapticmeta_dep, haptic_pose_dep,
                   haptic_motion_dep, haptic_synth_dep, gtest_dep])
 test('elements-positpose', exe, env : pose_gst_env, suite : 'elements', timeout : 120)
+
+# evdevffsink against a umockdev-emulated force-feedback node, under
+# umockdev-wrapper (tests/common/fake_evdev_ff.h); G_SLICE empty as in
+# tests/unit/spidar.
+if umockdev_dep.found() and find_program('umockdev-wrapper', required : false).found()
+  evdev_env = environment()
+  evdev_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst' / 'elements')
+  evdev_env.append('GST_PLUGIN_PATH_1_0', gst_dep.get_variable('pluginsdir'))
+  evdev_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry-evdev.bin')
+  evdev_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
+  evdev_env.set('G_SLICE', '')
+  exe = executable('elements-evdevffsink', 'evdevffsink_test.cpp',
+    include_directories : tests_common_inc,
+    dependencies : [gst_dep, gstapp_dep, hapticmeta_dep, gtest_dep, umockdev_dep])
+  test('elements-evdevffsink', find_program('umockdev-wrapper'), args : [exe], env : evdev_env,
+    suite : 'elements', timeout : 180, depends : gsthaptic, is_parallel : false)
+endif
