@@ -240,6 +240,7 @@ struct Options {
   std::vector<Setting> settings;
   std::string device = kDefaultDevice;
   std::string device_location;  // record:FILE
+  std::string evdev_node;       // evdev[:NODE]: the event node, or auto
   std::string roi_mode;         // 3dof: the one chosen (given, or by the device)
   bool video = true;
   bool overlay = false;
@@ -339,6 +340,11 @@ void print_help() {
       "                       the simulated SPIDAR-G (default: a player does not drive\n"
       "                       hardware unasked), the SPIDAR-G on USB, or no device and\n"
       "                       the forces written to FILE.csv\n"
+      "  --device evdev[:/dev/input/eventN]\n"
+      "                       a force-feedback joystick, wheel or gamepad (evdevffsink;\n"
+      "                       without a node the first with force feedback)\n"
+      "  --device audio       a carrier for bass shakers and voice coils on the sound\n"
+      "                       output (hapticaudio ! autoaudiosink)\n"
       "\n"
       "Options of the elements; unset, each is the element's default (gst-inspect-1.0):\n");
   for (const PropertyOption &opt : kOptions) {
@@ -422,8 +428,13 @@ Options parse_args(int argc, char **argv) {
         o.device_location = o.device.substr(7);
         o.device = "record";
         if (o.device_location.empty()) usage_error("--device record:FILE.csv needs a file name");
-      } else if (o.device != "sim" && o.device != "usb") {
-        usage_error("--device is sim, usb or record:FILE.csv, not '" + o.device + "'");
+      } else if (o.device == "evdev" || o.device.rfind("evdev:", 0) == 0) {
+        o.evdev_node = o.device.size() > 6 ? o.device.substr(6) : "auto";
+        o.device = "evdev";
+      } else if (o.device != "sim" && o.device != "usb" && o.device != "audio") {
+        usage_error("--device is sim, usb, evdev[:/dev/input/eventN], audio or record:FILE.csv, "
+                    "not '" +
+                    o.device + "'");
       }
     } else if (a == "--overlay") {
       o.overlay = true;
@@ -471,14 +482,19 @@ Options parse_args(int argc, char **argv) {
                 o.given("--record")->value +
                 " both name the one file spidarsink writes; give one of them (--record is "
                 "for --device sim|usb)");
+  if (o.device == "audio" && o.given("--record"))
+    usage_error("--record writes the forces a haptic sink renders; --device audio has none "
+                "(use --device record:FILE.csv)");
   if (o.given("--sim-hand") && o.device != "sim")
     usage_error("--sim-hand moves the simulated SPIDAR-G's hand: it wants --device sim");
   if (scene.region) {
     // The region needs a mode (featuretrack's default, full, is the 2DOF scene):
     // the grip where there is a device, else --roi.
     const Setting *mode = o.given("--roi-mode");
-    o.roi_mode = mode ? mode->value : o.device == "record" ? "fixed" : "pointer";
-    if (o.roi_mode == "pointer" && o.device == "record")
+    // Only a SPIDAR-G has a grip to point with.
+    const bool grip = o.device == "sim" || o.device == "usb";
+    o.roi_mode = mode ? mode->value : grip ? "pointer" : "fixed";
+    if (o.roi_mode == "pointer" && !grip)
       usage_error(
           "--roi-mode pointer takes the region from the grip, and record: has no "
           "device; use --device sim|usb, or --roi-mode fixed");
@@ -548,6 +564,16 @@ std::string analysis(const Options &o) {
 }
 
 std::string sink(const Options &o) {
+  // A joystick's full level and the audio's full scale at gaincontrol's fmax.
+  const Setting *fmax = o.given("--fmax");
+  const std::string full =
+      " fmax=" + (fmax ? fmax->value : default_text(property_spec("gaincontrol", "fmax")));
+  if (o.device == "evdev")
+    return "evdevffsink name=haptic device=" + quoted(o.evdev_node) + full + properties(o, kSink) +
+           (o.fast ? " sync=false" : "");
+  if (o.device == "audio")
+    return "hapticaudio name=haptic" + full + " ! audioconvert ! audioresample ! autoaudiosink" +
+           (o.fast ? " sync=false" : "");
   std::string s = "spidarsink name=haptic device=" + o.device;
   if (!o.device_location.empty()) s += " location=" + quoted(o.device_location);
   return s + properties(o, kSink) + (o.fast ? " sync=false" : "");
@@ -705,6 +731,7 @@ struct Live {
 Live read_stats(GstElement *sink) {
   Live s;
   GstStructure *st = nullptr;
+  if (!g_object_class_find_property(G_OBJECT_GET_CLASS(sink), "stats")) return s;  // hapticaudio
   g_object_get(sink, "stats", &st, nullptr);
   if (!st) return s;
   const char *fn[3] = {"fx", "fy", "fz"}, *tn[3] = {"tx", "ty", "tz"};
@@ -935,7 +962,7 @@ int main(int argc, char **argv) {
   if (!o.quiet && rc != 2) {
     std::lock_guard<std::mutex> g(felt.lock);
     std::printf("%shapticplay: %" G_GUINT64_FORMAT " frames rendered, |F| max %.3f N, mean %.3f N",
-                tty ? "\n" : "", end.rendered, felt.max_force_n,
+                tty ? "\n" : "", end.rendered ? end.rendered : felt.frames, felt.max_force_n,
                 felt.frames ? felt.sum_force_n / felt.frames : 0.0);
     if (o.scene->torque) std::printf(", |T| max %.4f N·m", felt.max_torque_nm);
     const std::string record = !o.device_location.empty() ? o.device_location

@@ -62,6 +62,11 @@ std::string pipeline_for(const std::string &element) {
         "featuretrack ! flowvelocity ! gaincontrol ! spidarsink name=e sync=false "
         "device=record location=" +
         csv;
+  else if (element == "hapticaudio")
+    tail = "featuretrack ! flowvelocity ! gaincontrol ! hapticaudio name=e ! fakesink sync=false";
+  // evdevffsink needs an event node: its PLAYING properties (gain,
+  // update-rate, level-step) are changed in tests/elements/evdevffsink_test.cpp
+  // on an emulated one.
   return "appsrc name=src format=time caps=" +
          test_util::caps_string(GST_VIDEO_FORMAT_GRAY8, kW, kH) + " ! " + tail;
 }
@@ -211,7 +216,8 @@ TEST_P(MutableProperties, ChangingEachInPlayingKeepsTheStreamGoingToEos) {
 
 INSTANTIATE_TEST_SUITE_P(Plugin, MutableProperties,
                          ::testing::Values("featuretrack", "flowvelocity", "posit-pose",
-                                           "gaincontrol", "hapticoverlay", "spidarsink"),
+                                           "gaincontrol", "hapticoverlay", "spidarsink",
+                                           "hapticaudio"),
                          [](const auto &info) {
                            std::string s = info.param;
                            for (char &c : s)
