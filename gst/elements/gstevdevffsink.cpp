@@ -282,11 +282,11 @@ static void add_device_stats(GstStructure *s, const evdev::FfRenderer &r, evdev:
                     mode_name(mode), "uploads", G_TYPE_UINT64, static_cast<guint64>(st.uploads),
                     "plays", G_TYPE_UINT64, static_cast<guint64>(st.plays), "stops", G_TYPE_UINT64,
                     static_cast<guint64>(st.stops), "small-changes", G_TYPE_UINT64,
-                    static_cast<guint64>(st.small_changes), "min-upload-interval-ns",
-                    G_TYPE_INT64, static_cast<gint64>(st.min_upload_interval_ns), "level",
-                    G_TYPE_INT, st.last_level, "weak-level", G_TYPE_INT, st.last_weak,
-                    "direction", G_TYPE_INT, st.last_direction, "effect-id", G_TYPE_INT,
-                    st.effect_id, "playing", G_TYPE_BOOLEAN, st.playing, nullptr);
+                    static_cast<guint64>(st.small_changes), "min-upload-interval-ns", G_TYPE_INT64,
+                    static_cast<gint64>(st.min_upload_interval_ns), "level", G_TYPE_INT,
+                    st.last_level, "weak-level", G_TYPE_INT, st.last_weak, "direction", G_TYPE_INT,
+                    st.last_direction, "effect-id", G_TYPE_INT, st.effect_id, "playing",
+                    G_TYPE_BOOLEAN, st.playing, nullptr);
 }
 
 static void gst_evdev_ff_sink_add_stats(GstHapticSink *sink, GstStructure *stats) {

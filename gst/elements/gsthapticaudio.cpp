@@ -51,8 +51,8 @@ enum { PROP_0, PROP_FREQUENCY, PROP_FMAX, PROP_CHANNELS };
 constexpr double kDefaultFrequencyHz = 40.0;
 constexpr double kDefaultFmaxN = 1.0;
 constexpr int kDefaultChannels = 1;
-constexpr GstClockTime kFadeNs = 10 * GST_MSECOND;       /* EOS fade to silence */
-constexpr GstClockTime kMaxChunkNs = 100 * GST_MSECOND;  /* longest output buffer */
+constexpr GstClockTime kFadeNs = 10 * GST_MSECOND;      /* EOS fade to silence */
+constexpr GstClockTime kMaxChunkNs = 100 * GST_MSECOND; /* longest output buffer */
 constexpr GstClockTime kDefaultFrameNs = 40 * GST_MSECOND;
 
 /* Streaming state, owned by the streaming thread (reset under the stream
@@ -150,17 +150,14 @@ static gboolean negotiate(GstHapticAudio *self) {
     return FALSE;
   }
   st.info = info;
-  st.synth = std::make_unique<audio::CarrierSynth>(GST_AUDIO_INFO_RATE(&info), channels,
-                                                   frequency);
+  st.synth = std::make_unique<audio::CarrierSynth>(GST_AUDIO_INFO_RATE(&info), channels, frequency);
   st.max_chunk_frames = static_cast<int>(std::max<guint64>(
       1, gst_util_uint64_scale(kMaxChunkNs, GST_AUDIO_INFO_RATE(&info), GST_SECOND)));
   release_pool(st);
   st.pool = gst_buffer_pool_new();
   GstStructure *config = gst_buffer_pool_get_config(st.pool);
-  gst_buffer_pool_config_set_params(config, peer,
-                                    static_cast<guint>(st.max_chunk_frames) *
-                                        GST_AUDIO_INFO_BPF(&info),
-                                    2, 0);
+  gst_buffer_pool_config_set_params(
+      config, peer, static_cast<guint>(st.max_chunk_frames) * GST_AUDIO_INFO_BPF(&info), 2, 0);
   gst_buffer_pool_set_config(st.pool, config);
   gst_buffer_pool_set_active(st.pool, TRUE);
   gst_caps_unref(peer);
@@ -222,8 +219,7 @@ static void force_of(GstBuffer *buf, double f[3]) {
   const GstHapticForceMeta *m = gst_buffer_get_haptic_force_meta(buf);
   if (!m) return;
   for (int i = 0; i < 3; ++i)
-    if ((m->valid & (GST_HAPTIC_DOF_X << i)) && std::isfinite(m->force[i]))
-      f[i] = m->force[i];
+    if ((m->valid & (GST_HAPTIC_DOF_X << i)) && std::isfinite(m->force[i])) f[i] = m->force[i];
 }
 
 static GstFlowReturn gst_haptic_audio_chain(GstPad *, GstObject *parent, GstBuffer *buf) {
@@ -257,7 +253,8 @@ static GstFlowReturn gst_haptic_audio_chain(GstPad *, GstObject *parent, GstBuff
   st.last_duration = duration;
   if (pts + duration <= st.base_ts) return GST_FLOW_OK;
   const int rate = GST_AUDIO_INFO_RATE(&st.info);
-  const guint64 end = gst_util_uint64_scale_int_round(pts + duration - st.base_ts, rate, GST_SECOND);
+  const guint64 end =
+      gst_util_uint64_scale_int_round(pts + duration - st.base_ts, rate, GST_SECOND);
   return render_until(self, end, target);
 }
 
@@ -283,8 +280,8 @@ static gboolean gst_haptic_audio_sink_event(GstPad *pad, GstObject *parent, GstE
     case GST_EVENT_EOS:
       if (st.negotiated && st.started) {
         const double zero[3] = {0, 0, 0};
-        const guint64 fade = gst_util_uint64_scale_int_round(
-            kFadeNs, GST_AUDIO_INFO_RATE(&st.info), GST_SECOND);
+        const guint64 fade =
+            gst_util_uint64_scale_int_round(kFadeNs, GST_AUDIO_INFO_RATE(&st.info), GST_SECOND);
         render_until(self, st.next_sample + fade, zero);
       }
       return gst_pad_push_event(self->srcpad, event);

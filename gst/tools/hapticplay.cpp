@@ -432,9 +432,10 @@ Options parse_args(int argc, char **argv) {
         o.evdev_node = o.device.size() > 6 ? o.device.substr(6) : "auto";
         o.device = "evdev";
       } else if (o.device != "sim" && o.device != "usb" && o.device != "audio") {
-        usage_error("--device is sim, usb, evdev[:/dev/input/eventN], audio or record:FILE.csv, "
-                    "not '" +
-                    o.device + "'");
+        usage_error(
+            "--device is sim, usb, evdev[:/dev/input/eventN], audio or record:FILE.csv, "
+            "not '" +
+            o.device + "'");
       }
     } else if (a == "--overlay") {
       o.overlay = true;
@@ -483,8 +484,9 @@ Options parse_args(int argc, char **argv) {
                 " both name the one file spidarsink writes; give one of them (--record is "
                 "for --device sim|usb)");
   if (o.device == "audio" && o.given("--record"))
-    usage_error("--record writes the forces a haptic sink renders; --device audio has none "
-                "(use --device record:FILE.csv)");
+    usage_error(
+        "--record writes the forces a haptic sink renders; --device audio has none "
+        "(use --device record:FILE.csv)");
   if (o.given("--sim-hand") && o.device != "sim")
     usage_error("--sim-hand moves the simulated SPIDAR-G's hand: it wants --device sim");
   if (scene.region) {

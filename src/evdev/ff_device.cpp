@@ -170,8 +170,7 @@ std::vector<std::string> list_event_nodes(const std::string &dir) {
   return out;
 }
 
-std::string find_ff_device(const std::string &name_match, FfError *error,
-                           const std::string &dir) {
+std::string find_ff_device(const std::string &name_match, FfError *error, const std::string &dir) {
   std::string first_rumble, refused;
   int refused_err = 0;
   const std::string want = lower(name_match);
@@ -198,7 +197,8 @@ std::string find_ff_device(const std::string &name_match, FfError *error,
   if (!name_match.empty()) msg += " whose name contains '" + name_match + "'";
   if (!refused.empty())
     msg += "; permission denied on " + refused + ": " +
-           open_error_message("them", refused_err).substr(std::strlen("Permission denied opening them: "));
+           open_error_message("them", refused_err)
+               .substr(std::strlen("Permission denied opening them: "));
   *error = {refused.empty() ? ENODEV : refused_err, msg};
   return "";
 }

@@ -14,7 +14,9 @@ uint16_t direction_word(double fx_n, double fy_n) {
   return static_cast<uint16_t>(static_cast<long>(std::lround(turns * 65536.0)) & 0xFFFF);
 }
 
-double direction_degrees(uint16_t word) { return word * 360.0 / 65536.0; }
+double direction_degrees(uint16_t word) {
+  return word * 360.0 / 65536.0;
+}
 
 double direction_difference_degrees(uint16_t a, uint16_t b) {
   const int d = std::abs(static_cast<int>(a) - static_cast<int>(b));
@@ -61,7 +63,8 @@ ff_effect rumble_effect(double magnitude_n, double fmax_n, double weak) {
 }
 
 bool effect_is_zero(const ff_effect &e) {
-  if (e.type == FF_RUMBLE) return e.u.rumble.strong_magnitude == 0 && e.u.rumble.weak_magnitude == 0;
+  if (e.type == FF_RUMBLE)
+    return e.u.rumble.strong_magnitude == 0 && e.u.rumble.weak_magnitude == 0;
   return e.u.constant.level == 0;
 }
 

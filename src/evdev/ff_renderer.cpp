@@ -11,7 +11,9 @@ using Clock = std::chrono::steady_clock;
 FfRenderer::FfRenderer(std::unique_ptr<FfDevice> device, const FfRendererConfig &config)
     : device_(std::move(device)), config_(config) {}
 
-FfRenderer::~FfRenderer() { stop(); }
+FfRenderer::~FfRenderer() {
+  stop();
+}
 
 bool FfRenderer::start(FfError *error) {
   if (!device_->set_gain(static_cast<int>(std::lround(config_.gain * 0xFFFF)), error)) return false;
@@ -23,8 +25,8 @@ bool FfRenderer::start(FfError *error) {
 }
 
 void FfRenderer::set_target(const double force_n[3], int64_t pts_ns) {
-  const double magnitude = std::sqrt(force_n[0] * force_n[0] + force_n[1] * force_n[1] +
-                                     force_n[2] * force_n[2]);
+  const double magnitude =
+      std::sqrt(force_n[0] * force_n[0] + force_n[1] * force_n[1] + force_n[2] * force_n[2]);
   std::lock_guard<std::mutex> lock(mutex_);
   // Rumble's weak motor: how fast |F| changes, full at fmax per weak_tau_s.
   double weak = 0;

@@ -23,19 +23,19 @@ struct FfRendererConfig {
   double update_rate_hz = 100;  // uploads per second, at most
   int level_step = 1;           // 16-bit units: smaller changes are not sent
   double gain = 1.0;            // FF_GAIN, 0..1
-  double weak_tau_s = 0.1;      // rumble: |F| changing by fmax in this time drives the weak motor fully
+  double weak_tau_s = 0.1;  // rumble: |F| changing by fmax in this time drives the weak motor fully
 };
 
 struct FfStats {
-  uint64_t targets = 0;       // forces handed in
-  uint64_t uploads = 0;       // EVIOCSFF calls
-  uint64_t plays = 0;         // EV_FF play writes
-  uint64_t stops = 0;         // EV_FF stop writes
-  uint64_t small_changes = 0; // targets not sent: within the level step
+  uint64_t targets = 0;                 // forces handed in
+  uint64_t uploads = 0;                 // EVIOCSFF calls
+  uint64_t plays = 0;                   // EV_FF play writes
+  uint64_t stops = 0;                   // EV_FF stop writes
+  uint64_t small_changes = 0;           // targets not sent: within the level step
   int64_t min_upload_interval_ns = -1;  // shortest time between two uploads
-  int last_level = 0;         // constant: level; rumble: strong magnitude
-  int last_weak = 0;          // rumble: weak magnitude
-  int last_direction = 0;     // the uploaded direction word
+  int last_level = 0;                   // constant: level; rumble: strong magnitude
+  int last_weak = 0;                    // rumble: weak magnitude
+  int last_direction = 0;               // the uploaded direction word
   bool playing = false;
   int effect_id = -1;
 };

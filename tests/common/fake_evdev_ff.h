@@ -56,7 +56,9 @@ inline unsigned long ioc_base(unsigned long request) {
   return request & ~(static_cast<unsigned long>(_IOC_SIZEMASK) << _IOC_SIZESHIFT);
 }
 
-inline void set_bit(uint8_t *bytes, int n) { bytes[n / 8] |= static_cast<uint8_t>(1u << (n % 8)); }
+inline void set_bit(uint8_t *bytes, int n) {
+  bytes[n / 8] |= static_cast<uint8_t>(1u << (n % 8));
+}
 
 inline gboolean on_ioctl(UMockdevIoctlBase *, UMockdevIoctlClient *client, gpointer user_data) {
   auto *dev = static_cast<FakeFf *>(user_data);
@@ -95,8 +97,8 @@ inline gboolean on_ioctl(UMockdevIoctlBase *, UMockdevIoctlClient *client, gpoin
     UMockdevIoctlData *d = umockdev_ioctl_data_resolve(arg, 0, sizeof(ff_effect), nullptr);
     auto *e = reinterpret_cast<ff_effect *>(d->data);
     std::lock_guard<std::mutex> lock(dev->mutex);
-    const bool supported = (e->type == FF_CONSTANT && dev->constant) ||
-                           (e->type == FF_RUMBLE && dev->rumble);
+    const bool supported =
+        (e->type == FF_CONSTANT && dev->constant) || (e->type == FF_RUMBLE && dev->rumble);
     if (!supported) {
       done(-1, EINVAL);
     } else if (e->id == -1) {

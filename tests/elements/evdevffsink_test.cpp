@@ -152,7 +152,11 @@ TEST_F(EvdevFfSinkTest, EffectFollowsTheRecordedForceThenNothingStays) {
   // after the last frame renders: let the last frame's force reach the
   // device first, as it would in a stream that goes on.
   ASSERT_TRUE(eventually(
-      [&] { return fake.with([](FakeFf &f) { return f.uploads.size() >= static_cast<size_t>(kFrames); }); }, 10000));
+      [&] {
+        return fake.with(
+            [](FakeFf &f) { return f.uploads.size() >= static_cast<size_t>(kFrames); });
+      },
+      10000));
   gst_app_src_end_of_stream(GST_APP_SRC(src_));
   std::string error;
   ASSERT_TRUE(wait_end(&error));
@@ -226,10 +230,11 @@ TEST_F(EvdevFfSinkTest, UploadsStayUnderTheUpdateRate) {
   ASSERT_TRUE(gst_structure_get_uint64(s, "uploads", &uploads));
   ASSERT_TRUE(gst_structure_get_int64(s, "min-upload-interval-ns", &min_interval));
   gst_structure_free(s);
-  std::printf("update-rate=50: 400 frames, %lu uploads in %.3f s (%.1f intervals/s), min interval "
-              "%.3f ms\n",
-              static_cast<unsigned long>(uploads), elapsed_s, (uploads - 1) / elapsed_s,
-              min_interval * 1e-6);
+  std::printf(
+      "update-rate=50: 400 frames, %lu uploads in %.3f s (%.1f intervals/s), min interval "
+      "%.3f ms\n",
+      static_cast<unsigned long>(uploads), elapsed_s, (uploads - 1) / elapsed_s,
+      min_interval * 1e-6);
   EXPECT_EQ(uploads, fake.with([](FakeFf &f) { return f.uploads.size(); }));
   EXPECT_GT(uploads, 3u);
   EXPECT_LE(uploads, elapsed_s * 50 + 1);
@@ -265,7 +270,8 @@ TEST_F(EvdevFfSinkTest, UnplugEndsTheStreamWithAnError) {
   ASSERT_NE(gst_element_set_state(pipe_, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
   for (int i = 0; i < 100; ++i) push(frame(i, 0.3 + 0.005 * i, 0.1));
   gst_app_src_end_of_stream(GST_APP_SRC(src_));
-  ASSERT_TRUE(eventually([&] { return fake.with([](FakeFf &f) { return f.uploads.size() > 3; }); }));
+  ASSERT_TRUE(
+      eventually([&] { return fake.with([](FakeFf &f) { return f.uploads.size() > 3; }); }));
   fake.unplugged = true;  // the kernel: every call ENODEV, effects gone
   std::string error;
   ASSERT_TRUE(wait_end(&error, 10));
@@ -307,7 +313,8 @@ TEST_F(EvdevFfSinkTest, WheelTakesFxOnItsAxis) {
   ASSERT_NE(gst_element_set_state(pipe_, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
   push(frame(0, -0.5, 1.5));
   push(frame(1, 1.0, -1.5));
-  ASSERT_TRUE(eventually([&] { return wheel.with([](FakeFf &f) { return f.uploads.size() == 2; }); }));
+  ASSERT_TRUE(
+      eventually([&] { return wheel.with([](FakeFf &f) { return f.uploads.size() == 2; }); }));
   gst_app_src_end_of_stream(GST_APP_SRC(src_));
   std::string error;
   ASSERT_TRUE(wait_end(&error));
@@ -336,8 +343,7 @@ TEST_F(EvdevFfSinkTest, GainAndRateChangeInPlaying) {
   ASSERT_EQ(error, "");
   fake.with([](FakeFf &f) {
     EXPECT_EQ(f.gains.front(), std::lround(0.25 * 0xFFFF));
-    EXPECT_NE(std::find(f.gains.begin(), f.gains.end(), std::lround(0.5 * 0xFFFF)),
-              f.gains.end());
+    EXPECT_NE(std::find(f.gains.begin(), f.gains.end(), std::lround(0.5 * 0xFFFF)), f.gains.end());
     return 0;
   });
 }

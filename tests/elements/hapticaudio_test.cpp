@@ -38,9 +38,9 @@ GstBuffer *frame(GstClockTime pts, double fx, double fy, double fz = 0) {
 }
 
 struct Out {
-  std::vector<float> samples;      // interleaved, as floats of full scale
-  std::vector<size_t> edges;       // frame index where each buffer starts
-  std::vector<GstClockTime> pts;   // per buffer
+  std::vector<float> samples;     // interleaved, as floats of full scale
+  std::vector<size_t> edges;      // frame index where each buffer starts
+  std::vector<GstClockTime> pts;  // per buffer
   std::vector<GstClockTime> dur;
   std::vector<bool> discont;
   int channels = 0;
@@ -180,7 +180,8 @@ TEST(HapticAudioFlush, FlushRestartsFromSilence) {
   gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=16,height=16,framerate=25/1");
   gst_harness_set_sink_caps_str(
       h, "audio/x-raw,format=F32LE,rate=48000,channels=1,layout=interleaved");
-  for (int k = 0; k < 10; ++k) ASSERT_EQ(gst_harness_push(h, frame(k * kFrameNs, 0.8, 0)), GST_FLOW_OK);
+  for (int k = 0; k < 10; ++k)
+    ASSERT_EQ(gst_harness_push(h, frame(k * kFrameNs, 0.8, 0)), GST_FLOW_OK);
   Out a, b;
   a.channels = b.channels = 1;
   auto take = [&](Out *o) {
@@ -270,7 +271,8 @@ TEST(HapticAudioWav, WavencWritesTheStream) {
   ASSERT_EQ(err, nullptr) << err->message;
   GstElement *src = gst_bin_get_by_name(GST_BIN(pipe), "src");
   gst_element_set_state(pipe, GST_STATE_PLAYING);
-  for (int k = 0; k < 25; ++k) gst_app_src_push_buffer(GST_APP_SRC(src), frame(k * kFrameNs, 0.5, 0));
+  for (int k = 0; k < 25; ++k)
+    gst_app_src_push_buffer(GST_APP_SRC(src), frame(k * kFrameNs, 0.5, 0));
   gst_app_src_end_of_stream(GST_APP_SRC(src));
   GstBus *bus = gst_element_get_bus(pipe);
   GstMessage *m = gst_bus_timed_pop_filtered(

@@ -191,7 +191,8 @@ TEST_F(FfDeviceTest, RumbleStrongIsMagnitudeWeakIsChange) {
   std::this_thread::sleep_for(std::chrono::milliseconds(30));
   const double b[3] = {0.6, 0.8, 0};  // |F| 1 N, 0.5 N more in 40 ms: faster than fmax/0.1 s
   r.set_target(b, 40000000);
-  ASSERT_TRUE(eventually([&] { return fake.with([](FakeFf &x) { return x.uploads.size() == 2; }); }));
+  ASSERT_TRUE(
+      eventually([&] { return fake.with([](FakeFf &x) { return x.uploads.size() == 2; }); }));
   fake.with([](FakeFf &x) {
     EXPECT_EQ(x.uploads.back().effect.u.rumble.strong_magnitude, 65535);
     EXPECT_EQ(x.uploads.back().effect.u.rumble.weak_magnitude, 65535);
