@@ -433,8 +433,8 @@ Options parse_args(int argc, char **argv) {
         o.device = "evdev";
       } else if (o.device != "sim" && o.device != "usb" && o.device != "audio") {
         usage_error(
-            "--device is sim, usb, evdev[:/dev/input/eventN], audio or record:FILE.csv, "
-            "not '" +
+            "--device is sim, usb or record:FILE.csv (a SPIDAR-G), evdev[:/dev/input/eventN] "
+            "or audio, not '" +
             o.device + "'");
       }
     } else if (a == "--overlay") {
@@ -497,9 +497,9 @@ Options parse_args(int argc, char **argv) {
     const bool grip = o.device == "sim" || o.device == "usb";
     o.roi_mode = mode ? mode->value : grip ? "pointer" : "fixed";
     if (o.roi_mode == "pointer" && !grip)
-      usage_error(
-          "--roi-mode pointer takes the region from the grip, and record: has no "
-          "device; use --device sim|usb, or --roi-mode fixed");
+      usage_error("--roi-mode pointer takes the region from the grip, and --device " + o.device +
+                  " has none (no device to point with); use --device sim|usb, or --roi-mode "
+                  "fixed");
     if (o.roi_mode == "navigation" && !o.video)
       usage_error(
           "--roi-mode navigation takes the region from the mouse on the video window, "
