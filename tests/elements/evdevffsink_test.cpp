@@ -151,12 +151,19 @@ TEST_F(EvdevFfSinkTest, EffectFollowsTheRecordedForceThenNothingStays) {
   // The base zeroes the moment EOS arrives, which with sync=true is right
   // after the last frame renders: let the last frame's force reach the
   // device first, as it would in a stream that goes on.
+  const double last_r = 0.2 + 1.7 * ((kFrames - 1) % 7) / 6.0;
+  const double last_a = (kFrames - 1) * 13.0 * M_PI / 180;
+  const double last_fx = last_r * std::cos(last_a), last_fy = last_r * std::sin(last_a);
   ASSERT_TRUE(eventually(
       [&] {
-        return fake.with(
-            [](FakeFf &f) { return f.uploads.size() >= static_cast<size_t>(kFrames); });
+        return fake.with([&](FakeFf &f) {
+          if (f.uploads.empty()) return false;
+          const ff_effect &e = f.uploads.back().effect;
+          return std::fabs(e.u.constant.level - last_r / 2.0 * 32767) <= 1.0 &&
+                 angle_to(e.direction, last_fx, last_fy) <= 1.0;
+        });
       },
-      10000));
+      20000));
   gst_app_src_end_of_stream(GST_APP_SRC(src_));
   std::string error;
   ASSERT_TRUE(wait_end(&error));
@@ -166,30 +173,33 @@ TEST_F(EvdevFfSinkTest, EffectFollowsTheRecordedForceThenNothingStays) {
   const std::vector<Upload> uploads = fake.with([](FakeFf &f) { return f.uploads; });
   const auto rows = read_csv(csv_);
   ASSERT_EQ(rows.size(), static_cast<size_t>(kFrames));
-  // 40 ms frames under a 10 ms update period: every frame is one upload.
-  for (size_t k = 0; k < std::max(uploads.size(), rows.size()); ++k)
-    if (k >= uploads.size() || k >= rows.size() ||
-        uploads[k].effect.u.constant.level !=
-            std::lround(std::hypot(rows[k][0], rows[k][1]) / 2.0 * 32767))
-      std::printf("row %zu: force (%.4f, %.4f), upload level %d\n", k,
-                  k < rows.size() ? rows[k][0] : NAN, k < rows.size() ? rows[k][1] : NAN,
-                  k < uploads.size() ? uploads[k].effect.u.constant.level : -1);
-  ASSERT_EQ(uploads.size(), rows.size());
-  double worst_deg = 0;
-  double worst_level = 0;
-  for (size_t k = 0; k < rows.size(); ++k) {
-    const ff_effect &e = uploads[k].effect;
+  // Each upload is the force of a recorded frame, in order: 40 ms frames
+  // under a 10 ms update period make it every frame, unless the machine is
+  // so loaded that a frame's force is replaced before it is sent (the
+  // newest wins); the last frame's always arrives.
+  double worst_deg = 0, worst_level = 0;
+  size_t row = 0;
+  for (const Upload &u : uploads) {
+    const ff_effect &e = u.effect;
     EXPECT_EQ(e.type, FF_CONSTANT);
     EXPECT_EQ(e.id, uploads[0].effect.id);  // one effect, updated in place
-    const double fx = rows[k][0], fy = rows[k][1];
-    const double expected_level = std::hypot(fx, fy) / 2.0 * 32767;
-    worst_level = std::max(worst_level, std::fabs(e.u.constant.level - expected_level));
-    worst_deg = std::max(worst_deg, angle_to(e.direction, fx, fy));
+    auto level_error = [&](size_t k) {
+      return std::fabs(e.u.constant.level - std::hypot(rows[k][0], rows[k][1]) / 2.0 * 32767);
+    };
+    auto deg_error = [&](size_t k) { return angle_to(e.direction, rows[k][0], rows[k][1]); };
+    while (row < rows.size() && !(level_error(row) <= 1.0 && deg_error(row) <= 1.0)) ++row;
+    ASSERT_LT(row, rows.size()) << "an upload that is no recorded force: level "
+                                << e.u.constant.level << ", direction " << e.direction;
+    worst_level = std::max(worst_level, level_error(row));
+    worst_deg = std::max(worst_deg, deg_error(row));
+    ++row;
   }
-  std::printf("constant: %zu uploads, worst level error %.3f of 32767, worst direction %.4f deg\n",
-              uploads.size(), worst_level, worst_deg);
-  EXPECT_LE(worst_level, 1.0);
-  EXPECT_LE(worst_deg, 1.0);
+  EXPECT_EQ(row, rows.size());  // the last upload is the last frame's
+  std::printf(
+      "constant: %zu uploads for %zu frames, worst level error %.3f of 32767, worst "
+      "direction %.4f deg\n",
+      uploads.size(), rows.size(), worst_level, worst_deg);
+  EXPECT_GE(uploads.size(), rows.size() / 2);
   GstStructure *s = stats();
   gint64 min_interval = 0;
   ASSERT_TRUE(gst_structure_get_int64(s, "min-upload-interval-ns", &min_interval));

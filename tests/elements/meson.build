@@ -36,7 +36,7 @@ if umockdev_dep.found() and find_program('umockdev-wrapper', required : false).f
   evdev_env = environment()
   evdev_env.set('GST_PLUGIN_PATH_1_0', meson.project_build_root() / 'gst' / 'elements')
   evdev_env.append('GST_PLUGIN_PATH_1_0', gst_dep.get_variable('pluginsdir'))
-  evdev_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry-evdev.bin')
+  evdev_env.set('GST_REGISTRY_1_0', meson.project_build_root() / 'tests' / 'registry.bin')
   evdev_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
   evdev_env.set('G_SLICE', '')
   exe = executable('elements-evdevffsink', 'evdevffsink_test.cpp',

@@ -144,11 +144,12 @@ TEST_F(FfDeviceTest, RendererBoundsTheUpdateRateAndStopsClean) {
              x.uploads.back().effect.direction == evdev::direction_word(f[0], f[1]);
     });
   }));
-  const evdev::FfStats st = r.stats();
+  // The node logs an upload before the worker counts it: wait for both.
   const size_t n = fake.with([](FakeFf &x) { return x.uploads.size(); });
+  ASSERT_TRUE(eventually([&] { return r.stats().uploads == n; }));
+  const evdev::FfStats st = r.stats();
   std::printf("50 Hz limit: %zu uploads in %.3f s, min interval %.3f ms\n", n, elapsed_s,
               st.min_upload_interval_ns * 1e-6);
-  EXPECT_EQ(st.uploads, n);
   EXPECT_LE(static_cast<double>(n), elapsed_s * 50 + 2);
   EXPECT_GE(st.min_upload_interval_ns, 20000000);
   EXPECT_GT(n, 10u);  // it does update
