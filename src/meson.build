@@ -12,3 +12,4 @@ subdir('pose')      # haptic_pose_dep: model file, camera, POSIT and solvePnP, E
 subdir('spidar')    # haptic_spidar_dep: protocol, kinematics, tension QP, transports, servo
 subdir('synth')     # haptic_synth_dep: scenes with exact ground truth
 subdir('overlay')   # haptic_overlay_dep: tracks, region and force drawn on a frame
+subdir('hjif')      # haptic_hjif_dep: MPEG-I Haptics .hjif/.hmpg force tracks, no OpenCV

@@ -1,0 +1,7 @@
+# tests/unit/hjif: MPEG-I Haptics tracks (src/hjif), no GStreamer.
+foreach t : ['hjif']
+  exe = executable('unit-hjif-' + t, t + '_test.cpp',
+    include_directories : tests_common_inc,
+    dependencies : [haptic_hjif_dep, gtest_dep])
+  test('unit-hjif-' + t, exe, env : test_env, suite : ['unit', 'hjif'], timeout : 120)
+endforeach
