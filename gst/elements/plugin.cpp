@@ -7,6 +7,8 @@
 #include "gsthapticoverlay.h"
 #include "gstpositpose.h"
 #include "gstspidarsink.h"
+#include "gsthjifsink.h"
+#include "gsthjifsrc.h"
 
 static gboolean plugin_init(GstPlugin *plugin) {
   gboolean ok = FALSE;
@@ -16,6 +18,8 @@ static gboolean plugin_init(GstPlugin *plugin) {
   ok |= GST_ELEMENT_REGISTER(hapticoverlay, plugin);
   ok |= GST_ELEMENT_REGISTER(spidarsink, plugin);
   ok |= GST_ELEMENT_REGISTER(positpose, plugin);
+  ok |= GST_ELEMENT_REGISTER(hjifsink, plugin);
+  ok |= GST_ELEMENT_REGISTER(hjifsrc, plugin);
   return ok;
 }
 

@@ -1,7 +1,7 @@
 # tests/elements: each element (and the metadata library) under GstHarness
 # and in small pipelines, against the plugin in the build tree.
 foreach t : ['featuretrack', 'featuretrack_region', 'flowvelocity', 'gaincontrol', 'spidarsink',
-           'hapticoverlay', 'hapticmeta', 'hapticsink', 'mutable_properties']
+           'hapticoverlay', 'hapticmeta', 'hapticsink', 'mutable_properties', 'hjif']
   exe = executable('elements-' + t, t + '_test.cpp',
     include_directories : tests_common_inc,
     dependencies : [gst_dep, gstvideo_dep, gstapp_dep, gstcheck_dep, hapticmeta_dep,

@@ -62,6 +62,9 @@ std::string pipeline_for(const std::string &element) {
         "featuretrack ! flowvelocity ! gaincontrol ! spidarsink name=e sync=false "
         "device=record location=" +
         csv;
+  else if (element == "hjifsink")
+    tail = "featuretrack ! flowvelocity ! gaincontrol ! hjifsink name=e location=" +
+           ::testing::TempDir() + "mutable_properties_hjifsink.hjif";
   return "appsrc name=src format=time caps=" +
          test_util::caps_string(GST_VIDEO_FORMAT_GRAY8, kW, kH) + " ! " + tail;
 }
@@ -211,7 +214,8 @@ TEST_P(MutableProperties, ChangingEachInPlayingKeepsTheStreamGoingToEos) {
 
 INSTANTIATE_TEST_SUITE_P(Plugin, MutableProperties,
                          ::testing::Values("featuretrack", "flowvelocity", "posit-pose",
-                                           "gaincontrol", "hapticoverlay", "spidarsink"),
+                                           "gaincontrol", "hapticoverlay", "spidarsink",
+                                           "hjifsink"),
                          [](const auto &info) {
                            std::string s = info.param;
                            for (char &c : s)

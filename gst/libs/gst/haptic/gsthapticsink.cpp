@@ -74,7 +74,7 @@ typedef struct {
 } GstHapticSinkPrivate;
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
-    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY); haptics/x-hjif"));
 
 G_DEFINE_ABSTRACT_TYPE_WITH_PRIVATE(GstHapticSink, gst_haptic_sink, GST_TYPE_BASE_SINK)
 
