@@ -248,6 +248,8 @@ struct Options {
   bool print_pipeline = false;
   bool print_filter = false;
   bool playbin = false;
+  std::string export_location;  // --export F.hjif|F.hmpg: also write the track (hjifsink)
+  std::string track_location;   // --track F.hjif|F.hmpg: play it instead of analysing (hjifsrc)
 
   const Setting *given(const char *flag) const {
     for (const Setting &s : settings)
@@ -379,6 +381,10 @@ void print_help() {
       "  --no-video           do not show the video (default when there is no display)\n"
       "  --fast               do not wait for the clock: process as fast as possible\n"
       "  --playbin            play through playbin, the chain as its video-filter\n"
+      "  --export F.hjif      also write the felt force as an MPEG-I Haptics track (.hjif or "
+      ".hmpg)\n"
+      "  --track F.hjif       play the video with a recorded track (hjifsrc) instead of analysing "
+      "it\n"
       "  --print-pipeline     print the gst-launch-1.0 description and exit (no file is opened)\n"
       "  --print-filter       print the chain as a playbin video-filter and exit\n"
       "  -q, --quiet          no progress line\n"
@@ -439,6 +445,13 @@ Options parse_args(int argc, char **argv) {
       o.print_filter = true;
     } else if (a == "-q" || a == "--quiet") {
       o.quiet = true;
+    } else if (a == "--export" || a == "--track") {
+      const std::string f = value();
+      std::string ext = f.size() >= 5 ? f.substr(f.size() - 5) : "";
+      for (char &c : ext) c = g_ascii_tolower(c);
+      if (ext != ".hjif" && ext != ".hmpg")
+        usage_error(a + " wants a file ending in .hjif (JSON) or .hmpg (binary), not '" + f + "'");
+      (a == "--export" ? o.export_location : o.track_location) = f;
     } else if (a == "--taumax") {
       usage_error("--taumax is spelled --tau-max (gaincontrol's tau-max)");
     } else if (find_option(a)) {
@@ -489,6 +502,12 @@ Options parse_args(int argc, char **argv) {
   }
 
   if (o.file.empty()) usage_error("which video? give a FILE");
+  if (!o.track_location.empty() && (!o.export_location.empty() || o.playbin || o.overlay))
+    usage_error(
+        "--track plays a recorded track instead of the analysis: not with --export, "
+        "--playbin or --overlay");
+  if (!o.track_location.empty() && !o.print_pipeline && !o.print_filter)
+    require_file("the track ", "an MPEG-I Haptics track", o.track_location);
   // Printing opens nothing: the scripts check their options before they make a sample.
   if (!o.print_pipeline && !o.print_filter) {
     require_file("", "a video file", o.file);
@@ -550,7 +569,18 @@ std::string analysis(const Options &o) {
 std::string sink(const Options &o) {
   std::string s = "spidarsink name=haptic device=" + o.device;
   if (!o.device_location.empty()) s += " location=" + quoted(o.device_location);
-  return s + properties(o, kSink) + (o.fast ? " sync=false" : "");
+  s += properties(o, kSink) + (o.fast ? " sync=false" : "");
+  if (o.export_location.empty()) return s;
+  // --export: the forces also go to hjifsink, full scale = gaincontrol's limits.
+  auto limit = [&](const char *flag, const char *prop) {
+    const Setting *v = o.given(flag);
+    return v ? v->value : default_text(property_spec("gaincontrol", prop));
+  };
+  std::string track =
+      "hjifsink location=" + quoted(o.export_location) + " fmax=" + limit("--fmax", "fmax");
+  if (o.scene->chain.size() > 0 && stage_of(*o.scene, "--tau-max"))
+    track += " tau-max=" + limit("--tau-max", "tau-max");
+  return "tee name=hx hx. ! queue ! " + s + " hx. ! queue ! " + track;
 }
 
 std::string overlay(const Options &o) {
@@ -592,6 +622,10 @@ std::string describe_pipeline(const Options &o) {
   if (o.overlay) video = overlay(o) + " ! " + video;
 
   const std::string src = "filesrc location=" + quoted(o.file) + " ! decodebin";
+  // --track: the picture, and beside it the recorded track on the same clock.
+  if (!o.track_location.empty())
+    return src + " ! " + (o.video ? video : "fakesink" + (o.fast ? sync : " sync=true")) +
+           "  hjifsrc location=" + quoted(o.track_location) + " ! " + sink(o);
   if (!o.video && !o.overlay) return src + " ! " + analysis(o) + " ! " + sink(o);
   // The video after the analysis: the overlay reads its metas, and the region
   // modes get their upstream events (spidarsink's pointer, the sink's mouse).
@@ -811,14 +845,14 @@ int main(int argc, char **argv) {
   }
   // The law and its fmax as the element has them: the user's, else its defaults.
   double fmax_n = 0.0;
-  g_object_get(gain, "fmax", &fmax_n, nullptr);
+  g_object_get(gain ? gain : sink, "fmax", &fmax_n, nullptr);  // --track: no gaincontrol
 
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
   const bool tty = isatty(STDOUT_FILENO) && !o.quiet;
   if (!o.quiet) {
     std::printf("hapticplay: %s, %s scene, %s law, device %s", o.file.c_str(), o.scene->name,
-                enum_nick(gain, "method").c_str(), o.device.c_str());
+                gain ? enum_nick(gain, "method").c_str() : "recorded", o.device.c_str());
     if (!o.roi_mode.empty()) std::printf(", region %s", o.roi_mode.c_str());
     if (GstElement *pose = find_by_factory(chain_bin, "posit-pose")) {
       std::printf(", pose by %s", enum_nick(pose, "method").c_str());
@@ -944,7 +978,7 @@ int main(int argc, char **argv) {
     std::printf("%s%s\n", record.empty() ? "" : ", forces in ", record.c_str());
   }
   gst_object_unref(bus);
-  gst_object_unref(gain);
+  if (gain) gst_object_unref(gain);
   gst_object_unref(sink);
   if (chain) gst_object_unref(chain);
   gst_object_unref(pipeline);
