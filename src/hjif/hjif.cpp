@@ -19,8 +19,7 @@ double clamp_unit(double v) {
 }
 
 Perception make_perception(int32_t id, const char *what, double full_scale,
-                           const std::vector<Sample> &samples, const TrackOptions &o,
-                           bool torque) {
+                           const std::vector<Sample> &samples, const TrackOptions &o, bool torque) {
   Perception p;
   p.id = id;
   p.avatar_id = 0;
@@ -28,7 +27,8 @@ Perception make_perception(int32_t id, const char *what, double full_scale,
   p.modality = "Force";
   ReferenceDevice dev;
   dev.id = 0;
-  dev.name = torque ? "gst-haptic device, torque full scale N·m" : "gst-haptic device, force full scale N";
+  dev.name =
+      torque ? "gst-haptic device, torque full scale N·m" : "gst-haptic device, force full scale N";
   dev.maximum_amplitude = full_scale;
   p.reference_devices.push_back(dev);
 
@@ -83,9 +83,8 @@ bool lower_ext(const std::string &path, const char *ext) {
   const std::string e(ext);
   if (path.size() < e.size()) return false;
   std::string tail = path.substr(path.size() - e.size());
-  std::transform(tail.begin(), tail.end(), tail.begin(), [](unsigned char ch) {
-    return char(std::tolower(ch));
-  });
+  std::transform(tail.begin(), tail.end(), tail.begin(),
+                 [](unsigned char ch) { return char(std::tolower(ch)); });
   return tail == e;
 }
 
@@ -114,8 +113,10 @@ double AxisCurve::at(int64_t q) const {
   const double v0 = value[i0], v1 = value[i1];
   const double h = t1 - t0, s = (double(q) - t0) / h;
   switch (curve) {
-    case CurveType::Unknown: return v0;
-    case CurveType::Linear: return v0 + (v1 - v0) * s;
+    case CurveType::Unknown:
+      return v0;
+    case CurveType::Linear:
+      return v0 + (v1 - v0) * s;
     case CurveType::Cubic: {
       // Cubic Hermite with finite-difference tangents (Catmull-Rom on
       // uneven times): passes through every keyframe.
@@ -179,7 +180,8 @@ bool to_playback(const Experience &e, Playback *out, std::string *error) {
       }
       double full_scale = 1.0;
       for (const ReferenceDevice &r : p.reference_devices)
-        if (r.id == c.reference_device_id && r.maximum_amplitude > 0) full_scale = r.maximum_amplitude;
+        if (r.id == c.reference_device_id && r.maximum_amplitude > 0)
+          full_scale = r.maximum_amplitude;
       full_scale_seen = std::max(full_scale_seen, full_scale);
       AxisCurve &ac = axes[size_t(axis)];
       if (c.bands.empty()) continue;

@@ -22,7 +22,7 @@ struct Keyframe {
 
 struct Effect {
   int32_t id = 0;
-  int32_t position = 0;  // timescale ticks from the stream start
+  int32_t position = 0;             // timescale ticks from the stream start
   std::vector<Keyframe> keyframes;  // relative positions strictly increasing
 };
 
@@ -39,7 +39,7 @@ struct Channel {
   double gain = 1.0;
   double mixing_coefficient = 1.0;
   uint32_t body_part_mask = 0;
-  int32_t reference_device_id = -1;  // -1: none
+  int32_t reference_device_id = -1;            // -1: none
   std::array<int8_t, 3> direction{{0, 0, 0}};  // device frame, X right, Y up, Z toward the user
   std::vector<Band> bands;
 };
@@ -65,7 +65,7 @@ struct Experience {
   int32_t level = 1;
   std::string date = "2026-01-01";
   std::string description;
-  uint32_t timescale = 1000;  // ticks per second
+  uint32_t timescale = 1000;   // ticks per second
   std::vector<int32_t> syncs;  // sync timestamps (ticks)
   std::vector<Perception> perceptions;
 };
@@ -73,15 +73,15 @@ struct Experience {
 // --- the force track (what the sink records and the source plays) -----
 
 struct Sample {
-  int64_t t_ms = 0;                         // from the stream start
+  int64_t t_ms = 0;                          // from the stream start
   std::array<double, 3> force_n{{0, 0, 0}};  // device frame
   std::array<double, 3> torque_nm{{0, 0, 0}};
 };
 
 struct TrackOptions {
-  double fmax_n = 1.0;       // full scale of the force amplitudes (> 0)
-  double tau_max_nm = 0.0;   // full scale of the torque; 0: no torque perception
-  bool torque = false;       // write the torque perception
+  double fmax_n = 1.0;      // full scale of the force amplitudes (> 0)
+  double tau_max_nm = 0.0;  // full scale of the torque; 0: no torque perception
+  bool torque = false;      // write the torque perception
   CurveType curve = CurveType::Linear;
   int32_t max_effect_ms = 60000;  // an effect spans at most this (fits 16-bit positions)
   std::string description = "gst-haptic force track";
@@ -99,15 +99,15 @@ Experience from_track(const std::vector<Sample> &samples, const TrackOptions &op
 // reference device's maximum_amplitude, else 1), the curve per axis.
 struct AxisCurve {
   CurveType curve = CurveType::Linear;
-  std::vector<int64_t> t_ms;    // absolute, strictly increasing
-  std::vector<double> value;    // N or N·m (amplitude × full scale × gain)
+  std::vector<int64_t> t_ms;  // absolute, strictly increasing
+  std::vector<double> value;  // N or N·m (amplitude × full scale × gain)
   // The value at t_ms (interpolated per the curve; held before the first
   // and after the last keyframe).
   double at(int64_t t_ms_query) const;
 };
 
 struct Playback {
-  std::array<AxisCurve, 3> force;   // x, y, z; an axis without a channel is empty (0)
+  std::array<AxisCurve, 3> force;  // x, y, z; an axis without a channel is empty (0)
   std::array<AxisCurve, 3> torque;
   bool has_torque = false;
   double fmax_n = 1.0, tau_max_nm = 0.0;

@@ -72,8 +72,8 @@ struct Reader {
     if (!v) return !required;
     const std::string p = path + "/" + key;
     if (!v->is_number_integer())
-      return fail(p, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                         "]");
+      return fail(p,
+                  "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     int64_t x;
     if (v->is_number_unsigned()) {
       const uint64_t u = v->get<uint64_t>();
@@ -112,14 +112,14 @@ struct Reader {
     k->relative_position = int32_t(pos);
     if (!number(v, p, "amplitude_modulation", -1.0, 1.0, &k->amplitude)) return false;
     int64_t f = 0;
-    return integer(v, p, "frequency_modulation", 0, std::numeric_limits<int32_t>::max(), &f,
-                   false);
+    return integer(v, p, "frequency_modulation", 0, std::numeric_limits<int32_t>::max(), &f, false);
   }
   bool effect(const Json &v, const std::string &p, Effect *e) {
     if (!object(v, p)) return false;
     std::string type;
     if (!str(v, p, "effect_type", &type)) return false;
-    if (type != "Basis") return fail(p + "/effect_type", "\"" + type + "\" is not supported (Basis)");
+    if (type != "Basis")
+      return fail(p + "/effect_type", "\"" + type + "\" is not supported (Basis)");
     int64_t x = 0;
     if (!integer(v, p, "id", 0, std::numeric_limits<int32_t>::max(), &x)) return false;
     e->id = int32_t(x);
@@ -261,7 +261,9 @@ struct Reader {
   }
 };
 
-void append_string(std::string *o, const std::string &s) { *o += Json(s).dump(); }
+void append_string(std::string *o, const std::string &s) {
+  *o += Json(s).dump();
+}
 
 void append_number(std::string *o, double v) {
   char buf[32];
@@ -270,15 +272,20 @@ void append_number(std::string *o, double v) {
   o->append(buf, size_t(n));
 }
 
-void append_int(std::string *o, int64_t v) { *o += std::to_string(v); }
+void append_int(std::string *o, int64_t v) {
+  *o += std::to_string(v);
+}
 
 }  // namespace
 
 const char *curve_name(CurveType c) {
   switch (c) {
-    case CurveType::Linear: return "Linear";
-    case CurveType::Cubic: return "Cubic";
-    case CurveType::Unknown: break;
+    case CurveType::Linear:
+      return "Linear";
+    case CurveType::Cubic:
+      return "Cubic";
+    case CurveType::Unknown:
+      break;
   }
   return "Unknown";
 }
@@ -295,7 +302,8 @@ std::string validate(const Experience &e) {
     const Perception &p = e.perceptions[pi];
     const std::string pp = "/perceptions/" + std::to_string(pi);
     for (size_t j = 0; j < pi; ++j)
-      if (e.perceptions[j].id == p.id) return pp + "/id: " + std::to_string(p.id) + " is not unique";
+      if (e.perceptions[j].id == p.id)
+        return pp + "/id: " + std::to_string(p.id) + " is not unique";
     for (size_t ci = 0; ci < p.channels.size(); ++ci) {
       const Channel &c = p.channels[ci];
       const std::string cp = pp + "/channels/" + std::to_string(ci);
@@ -444,8 +452,8 @@ std::string write_hjif(const Experience &e) {
       o += "},\n       \"bands\": [";
       for (size_t bi = 0; bi < c.bands.size(); ++bi) {
         const Band &b = c.bands[bi];
-        o += bi ? ", {\"band_type\": \"Curve\", \"curve_type\": " :
-                  "{\"band_type\": \"Curve\", \"curve_type\": ";
+        o += bi ? ", {\"band_type\": \"Curve\", \"curve_type\": "
+                : "{\"band_type\": \"Curve\", \"curve_type\": ";
         append_string(&o, curve_name(b.curve));
         o += ", \"lower_frequency_limit\": ";
         append_int(&o, b.lower_frequency_limit_hz);

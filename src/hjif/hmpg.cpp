@@ -11,7 +11,7 @@ namespace haptic::hjif {
 namespace {
 
 enum PacketType : uint8_t { kMetadata = 0x01, kTiming = 0x02, kData = 0x05, kCrc32 = 0x7F };
-constexpr size_t kHeaderBytes = 6;       // type, flags, u32 payload length
+constexpr size_t kHeaderBytes = 6;  // type, flags, u32 payload length
 constexpr size_t kMaxKeyframesPerPacket = 4096;
 constexpr int32_t kMaxRelative = 0xFFFF;  // 16-bit positions within a packet
 
@@ -154,7 +154,8 @@ bool write_hmpg(const Experience &e, std::string *bytes, std::string *error) {
 
 bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
   auto fail = [&](size_t n, size_t at, const std::string &what) {
-    if (error) *error = "packet " + std::to_string(n) + " (byte " + std::to_string(at) + "): " + what;
+    if (error)
+      *error = "packet " + std::to_string(n) + " (byte " + std::to_string(at) + "): " + what;
     return false;
   };
   if (bytes.size() > kMaxBytes) return fail(0, 0, "the file is larger than 1 GiB");
@@ -168,10 +169,12 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
     if (!cur.has(kHeaderBytes)) return fail(n, at, "truncated packet header");
     const uint32_t type = cur.u8(), flags = cur.u8(), len = cur.u32();
     if (flags != 0) return fail(n, at, "reserved flags are not 0");
-    if (!cur.has(len)) return fail(n, at, "payload of " + std::to_string(len) + " bytes runs past the end");
+    if (!cur.has(len))
+      return fail(n, at, "payload of " + std::to_string(len) + " bytes runs past the end");
     Cursor pl{cur.p + cur.i, len};
     cur.i += len;
-    if (!have_meta && type != kMetadata) return fail(n, at, "the first packet must be the metadata");
+    if (!have_meta && type != kMetadata)
+      return fail(n, at, "the first packet must be the metadata");
     switch (type) {
       case kMetadata: {
         if (have_meta) return fail(n, at, "a second metadata packet");
@@ -189,7 +192,8 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
       case kTiming:
         if (len != 4) return fail(n, at, "timing payload must be 4 bytes");
         time = pl.u32();
-        if (time > std::numeric_limits<int32_t>::max()) return fail(n, at, "timing beyond 2^31-1 ticks");
+        if (time > std::numeric_limits<int32_t>::max())
+          return fail(n, at, "timing beyond 2^31-1 ticks");
         break;
       case kData: {
         if (time < 0) return fail(n, at, "data before any timing packet");
@@ -199,16 +203,18 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
         if (pi >= e.perceptions.size())
           return fail(n, at, "/perceptions/" + std::to_string(pi) + ": no such perception");
         Perception &p = e.perceptions[pi];
-        const std::string cp = "/perceptions/" + std::to_string(pi) + "/channels/" + std::to_string(ci);
+        const std::string cp =
+            "/perceptions/" + std::to_string(pi) + "/channels/" + std::to_string(ci);
         if (ci >= p.channels.size()) return fail(n, at, cp + ": no such channel");
         if (bi >= p.channels[ci].bands.size())
           return fail(n, at, cp + "/bands/" + std::to_string(bi) + ": no such band");
         if (id > uint32_t(std::numeric_limits<int32_t>::max()) || pos > uint32_t(time))
           return fail(n, at, "effect id or position out of range");
         if (len != 16 + 3 * count)
-          return fail(n, at, "data payload is " + std::to_string(len) + " bytes, " +
-                                 std::to_string(count) + " keyframes need " +
-                                 std::to_string(16 + 3 * count));
+          return fail(n, at,
+                      "data payload is " + std::to_string(len) + " bytes, " +
+                          std::to_string(count) + " keyframes need " +
+                          std::to_string(16 + 3 * count));
         std::vector<Effect> &effs = p.channels[ci].bands[bi].effects;
         if (effs.empty() || effs.back().id != int32_t(id) || effs.back().position != int32_t(pos)) {
           effs.emplace_back();
@@ -220,7 +226,8 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
           const int64_t rel = time + pl.u16() - int64_t(pos);
           const int8_t code = int8_t(uint8_t(pl.u8()));
           if (code == -128) return fail(n, at, "amplitude code -128 is out of range [-127, 127]");
-          if (rel > std::numeric_limits<int32_t>::max()) return fail(n, at, "keyframe beyond 2^31-1 ticks");
+          if (rel > std::numeric_limits<int32_t>::max())
+            return fail(n, at, "keyframe beyond 2^31-1 ticks");
           if (!f.keyframes.empty() && rel <= f.keyframes.back().relative_position)
             return fail(n, at, cp + ": keyframes must be strictly increasing");
           f.keyframes.push_back({int32_t(rel), code / 127.0});
@@ -234,7 +241,8 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
         have_crc = true;
         break;
       }
-      default: return fail(n, at, "unknown packet type " + std::to_string(type));
+      default:
+        return fail(n, at, "unknown packet type " + std::to_string(type));
     }
   }
   if (!have_meta) return fail(0, 0, "empty file (no metadata packet)");

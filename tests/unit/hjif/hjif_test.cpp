@@ -71,7 +71,8 @@ TEST(Hjif, MappingHasTheFieldsTheReferenceSoftwareNeeds) {
   EXPECT_EQ(j["perceptions"][0]["perception_modality"], "Force");
   EXPECT_EQ(j["perceptions"][0]["description"], "force");
   EXPECT_EQ(j["perceptions"][1]["description"], "torque");
-  EXPECT_DOUBLE_EQ(j["perceptions"][0]["reference_devices"][0]["maximum_amplitude"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(j["perceptions"][0]["reference_devices"][0]["maximum_amplitude"].get<double>(),
+                   4.0);
   const auto &chans = j["perceptions"][0]["channels"];
   ASSERT_EQ(chans.size(), 3u);
   const char *axes[3] = {"X", "Y", "Z"};
@@ -136,7 +137,9 @@ TEST(Hjif, BinaryPacketsAreWhatTheReadmeSays) {
   std::string bytes, err;
   ASSERT_TRUE(write_hmpg(e, &bytes, &err)) << err;
   auto u8 = [&](size_t i) { return uint32_t(uint8_t(bytes[i])); };
-  auto u32 = [&](size_t i) { return (u8(i) << 24) | (u8(i + 1) << 16) | (u8(i + 2) << 8) | u8(i + 3); };
+  auto u32 = [&](size_t i) {
+    return (u8(i) << 24) | (u8(i + 1) << 16) | (u8(i + 2) << 8) | u8(i + 3);
+  };
   // Packet 0: metadata JSON without keyframes.
   ASSERT_EQ(u8(0), 0x01u);
   EXPECT_EQ(u8(1), 0u);
@@ -153,9 +156,9 @@ TEST(Hjif, BinaryPacketsAreWhatTheReadmeSays) {
     ASSERT_EQ(u8(i), 0x05u) << "axis " << axis;
     EXPECT_EQ(u32(i + 2), 16u + 6u * 3u);
     const size_t p = i + 6;
-    EXPECT_EQ((u8(p) << 8) | u8(p + 1), 0u);                     // perception index
-    EXPECT_EQ((u8(p + 2) << 8) | u8(p + 3), uint32_t(axis));     // channel index
-    EXPECT_EQ((u8(p + 14) << 8) | u8(p + 15), 6u);               // keyframe count
+    EXPECT_EQ((u8(p) << 8) | u8(p + 1), 0u);                  // perception index
+    EXPECT_EQ((u8(p + 2) << 8) | u8(p + 3), uint32_t(axis));  // channel index
+    EXPECT_EQ((u8(p + 14) << 8) | u8(p + 15), 6u);            // keyframe count
     for (int k = 0; k < 6; ++k) {
       const size_t q = p + 16 + size_t(k) * 3;
       EXPECT_EQ((u8(q) << 8) | u8(q + 1), uint32_t(k * 40));
@@ -173,7 +176,8 @@ TEST(Hjif, BinaryPacketsAreWhatTheReadmeSays) {
   EXPECT_FALSE(read_hmpg(bad, &back, &err));
   EXPECT_NE(err.find("CRC-32"), std::string::npos) << err;
   // Truncated: refused, never a crash.
-  for (size_t n = 0; n < bytes.size(); n += 7) EXPECT_FALSE(read_hmpg(bytes.substr(0, n), &back, &err));
+  for (size_t n = 0; n < bytes.size(); n += 7)
+    EXPECT_FALSE(read_hmpg(bytes.substr(0, n), &back, &err));
 }
 
 TEST(Hjif, TrackLongerThan70sSplitsEffectsAndFitsSixteenBits) {
@@ -255,19 +259,23 @@ TEST(Hjif, MalformedFilesNameTheFieldAndPath) {
   err = with([](nlohmann::json &k) { k["perceptions"][0]["channels"][1].erase("body_part_mask"); });
   EXPECT_EQ(err, "/perceptions/0/channels/1/body_part_mask: missing (required)");
   err = with([](nlohmann::json &k) {
-    k["perceptions"][0]["channels"][2]["bands"][0]["effects"][0]["keyframes"][3]["amplitude_modulation"] = 1.5;
+    k["perceptions"][0]["channels"][2]["bands"][0]["effects"][0]["keyframes"][3]
+     ["amplitude_modulation"] = 1.5;
   });
   EXPECT_EQ(err,
             "/perceptions/0/channels/2/bands/0/effects/0/keyframes/3/amplitude_modulation: is out "
             "of range [-1, 1]");
   err = with([](nlohmann::json &k) {
-    k["perceptions"][1]["channels"][0]["bands"][0]["effects"][0]["keyframes"][2]["relative_position"] = 40;
+    k["perceptions"][1]["channels"][0]["bands"][0]["effects"][0]["keyframes"][2]
+     ["relative_position"] = 40;
   });
   EXPECT_NE(err.find("/perceptions/1/channels/0/bands/0/effects/0/keyframes/2/relative_position: "
                      "keyframes must be strictly increasing"),
             std::string::npos)
       << err;
-  err = with([](nlohmann::json &k) { k["perceptions"][0]["channels"][0]["bands"][0]["upper_frequency_limit"] = 12.5; });
+  err = with([](nlohmann::json &k) {
+    k["perceptions"][0]["channels"][0]["bands"][0]["upper_frequency_limit"] = 12.5;
+  });
   EXPECT_NE(err.find("/perceptions/0/channels/0/bands/0/upper_frequency_limit: must be an integer"),
             std::string::npos)
       << err;
@@ -275,19 +283,23 @@ TEST(Hjif, MalformedFilesNameTheFieldAndPath) {
   EXPECT_NE(err.find("/perceptions/0/channels/0/direction/X: 300 is out of range [-128, 127]"),
             std::string::npos)
       << err;
-  err = with([](nlohmann::json &k) { k["perceptions"][0]["channels"][0]["bands"][0]["curve_type"] = "Wobbly"; });
+  err = with([](nlohmann::json &k) {
+    k["perceptions"][0]["channels"][0]["bands"][0]["curve_type"] = "Wobbly";
+  });
   EXPECT_NE(err.find("/perceptions/0/channels/0/bands/0/curve_type"), std::string::npos) << err;
   err = with([](nlohmann::json &k) { k["perceptions"] = 3; });
   EXPECT_EQ(err, "/perceptions: must be an array");
-  err = with([](nlohmann::json &k) { k["perceptions"][0]["channels"][0]["reference_device_id"] = 7; });
+  err = with(
+      [](nlohmann::json &k) { k["perceptions"][0]["channels"][0]["reference_device_id"] = 7; });
   EXPECT_NE(err.find("/perceptions/0/channels/0/reference_device_id: no reference device 7"),
             std::string::npos)
       << err;
   EXPECT_EQ(expect_refused("{\"version\": "), "/: is not valid JSON");
   EXPECT_EQ(expect_refused("[1, 2]"), "/: must be an object");
   // Deep nesting is refused before parsing: no stack overflow, no hang.
-  EXPECT_NE(expect_refused(std::string(100000, '[') + std::string(100000, ']')).find("deeper than 32"),
-            std::string::npos);
+  EXPECT_NE(
+      expect_refused(std::string(100000, '[') + std::string(100000, ']')).find("deeper than 32"),
+      std::string::npos);
 }
 
 TEST(Hjif, PlaybackRefusesWhatItCannotPlay) {
