@@ -1,5 +1,6 @@
-# tests/fuzz: libFuzzer targets (clang, ASan + UBSan) for the model-file
-# reader and the SPIDAR-G IN-packet parser, run briefly on the corpus in the
+# tests/fuzz: libFuzzer targets (clang, ASan + UBSan) for the model-file,
+# the MPEG-I Haptics track (hjif) readers and the SPIDAR-G IN-packet parser,
+# run briefly on the corpus in the
 # tree. Longer runs: tests/fuzz/run.sh SECONDS.
 # Defined whether or not clang is installed when the build is configured
 # (pipelines/setup.sh --tests installs it later on a machine that ran the demo

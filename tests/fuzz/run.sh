@@ -5,13 +5,13 @@
 # so does a unit that takes over 1 s (-timeout=1): the parsers must finish
 # any input in milliseconds.
 #   tests/fuzz/run.sh [SECONDS_PER_TARGET] [BUILD_DIR] [TARGET...]
-# TARGET: in_packet, model_file (default both).
+# TARGET: in_packet, model_file, hjif (default all).
 set -euo pipefail
 src=$(cd "$(dirname "$0")/../.." && pwd)
 secs=${1:-20}
 out=${2:-$src/build/fuzz}
 targets=("${@:3}")
-((${#targets[@]})) || targets=(in_packet model_file)
+((${#targets[@]})) || targets=(in_packet model_file hjif)
 mkdir -p "$out"
 # 77: meson's "skipped", so that a build without clang says so instead of failing.
 command -v clang++ >/dev/null || { echo "fuzz: clang++ not found, skipped (apt-get install clang libclang-rt-14-dev)" >&2; exit 77; }
@@ -25,6 +25,8 @@ clang++ "${flags[@]}" "${cv[@]}" "$src/tests/fuzz/fuzz_in_packet.cpp" \
 clang++ "${flags[@]}" "${cv[@]}" "$src/tests/fuzz/fuzz_model_file.cpp" \
   "$src"/src/pose/{model_file,posit,euler}.cpp "$src"/src/geometry/{rotation,vec}.cpp \
   "${libs[@]}" "${model_libs[@]}" -o "$out/fuzz_model_file"
+clang++ "${flags[@]}" "$src/tests/fuzz/fuzz_hjif.cpp" "$src"/src/hjif/{hjif,hjif_json,hmpg}.cpp \
+  -o "$out/fuzz_hjif"
 status=0
 for t in "${targets[@]}"; do
   scratch=$(mktemp -d)
