@@ -1,6 +1,7 @@
 // .hjif: the JSON form of an MPEG-I Haptics experience, read strictly with
 // nlohmann/json and written by hand (fixed field order, fast).
 // src/hjif/README.md lists the fields and what is refused.
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -37,8 +38,197 @@ bool depth_ok(const std::string &t, size_t limit) {
   return true;
 }
 
+// Builds the document from nlohmann's SAX events, as its DOM parser would,
+// except for arrays under a key "keyframes": their objects go straight into
+// a vector<Keyframe> (checked field by field here), and the document holds a
+// binary value in their place whose subtype indexes that vector (JSON text
+// cannot make a binary value). A long track is almost all keyframes; this
+// skips a map per keyframe.
+class Builder : public nlohmann::json_sax<Json> {
+ public:
+  std::vector<std::vector<Keyframe>> keyframes;
+  std::string error;
+  Json root;
+
+  bool null() override { return scalar(Json()); }
+  bool boolean(bool v) override { return scalar(Json(v)); }
+  bool number_integer(number_integer_t v) override {
+    return kf_ ? kf_int(int64_t(v), true) : scalar(Json(v));
+  }
+  bool number_unsigned(number_unsigned_t v) override {
+    if (kf_)
+      return kf_int(v > uint64_t(std::numeric_limits<int64_t>::max()) ? -1 : int64_t(v),
+                    v <= uint64_t(std::numeric_limits<int64_t>::max()));
+    return scalar(Json(v));
+  }
+  bool number_float(number_float_t v, const string_t &) override {
+    return kf_ ? kf_float(v) : scalar(Json(v));
+  }
+  bool string(string_t &v) override { return scalar(Json(std::move(v))); }
+  bool binary(binary_t &) override { return fail_here("holds binary data"); }
+  bool start_object(std::size_t) override {
+    if (kf_) {
+      if (kf_in_object_) return kf_type_error();
+      kf_in_object_ = true;
+      cur_ = Keyframe();
+      have_pos_ = have_amp_ = false;
+      kf_key_.clear();
+      return true;
+    }
+    return open(Json::object());
+  }
+  bool start_array(std::size_t) override {
+    if (kf_) return kf_in_object_ ? kf_type_error() : fail_kf_index("must be an object");
+    if (!stack_.empty() && stack_.back().node->is_object() && stack_.back().key == "keyframes") {
+      kf_ = true;
+      kf_in_object_ = false;
+      keyframes.emplace_back();
+      return true;
+    }
+    return open(Json::array());
+  }
+  bool end_object() override {
+    if (kf_) {
+      if (!have_pos_) return fail_kf_field("relative_position", "missing (required)");
+      if (!have_amp_) return fail_kf_field("amplitude_modulation", "missing (required)");
+      kf_in_object_ = false;
+      keyframes.back().push_back(cur_);
+      return true;
+    }
+    stack_.pop_back();
+    return true;
+  }
+  bool end_array() override {
+    if (kf_) {
+      kf_ = false;
+      Json b = Json::binary({}, std::uint64_t(keyframes.size() - 1));
+      return place(std::move(b)) != nullptr;
+    }
+    stack_.pop_back();
+    return true;
+  }
+  bool key(string_t &k) override {
+    if (kf_) {
+      kf_key_ = k;
+      return true;
+    }
+    Frame &f = stack_.back();
+    f.key = std::move(k);
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string &, const nlohmann::detail::exception &) override {
+    if (error.empty()) error = "/: is not valid JSON";
+    return false;
+  }
+
+ private:
+  struct Frame {
+    Json *node;
+    std::string key;  // in an object: the key of the value to come
+  };
+  std::vector<Frame> stack_;
+  bool kf_ = false, kf_in_object_ = false, have_pos_ = false, have_amp_ = false;
+  Keyframe cur_;
+  std::string kf_key_;
+
+  std::string path() const {
+    std::string p;
+    // An array's index: the element open inside it, or (the innermost) the
+    // element to come.
+    for (size_t i = 0; i < stack_.size(); ++i) {
+      const Frame &f = stack_[i];
+      const size_t n = f.node->size();
+      p += "/" +
+           (f.node->is_array() ? std::to_string(i + 1 < stack_.size() && n ? n - 1 : n) : f.key);
+    }
+    return p;
+  }
+  bool fail_here(const std::string &what) {
+    if (error.empty()) error = (stack_.empty() ? "/" : path()) + ": " + what;
+    return false;
+  }
+  bool fail_kf_index(const std::string &what) {
+    if (error.empty()) error = path() + "/" + std::to_string(keyframes.back().size()) + ": " + what;
+    return false;
+  }
+  bool fail_kf_field(const std::string &field, const std::string &what) {
+    return fail_kf_index_field(field, what);
+  }
+  bool fail_kf_index_field(const std::string &field, const std::string &what) {
+    if (error.empty())
+      error = path() + "/" + std::to_string(keyframes.back().size()) + "/" + field + ": " + what;
+    return false;
+  }
+  bool kf_type_error() {
+    if (kf_key_ == "amplitude_modulation")
+      return fail_kf_index_field(kf_key_, "must be a number in [-1, 1]");
+    if (kf_key_ == "relative_position")
+      return fail_kf_index_field(kf_key_, "must be an integer in [0, 2147483647]");
+    return fail_kf_index_field(kf_key_, "must be a number");
+  }
+  bool kf_int(int64_t v, bool fits) {
+    if (!kf_in_object_) return fail_kf_index("must be an object");
+    if (kf_key_ == "relative_position") {
+      if (!fits || v < 0 || v > std::numeric_limits<int32_t>::max())
+        return fail_kf_index_field(
+            kf_key_, (fits ? std::to_string(v) + " is out of range" : std::string("out of range")) +
+                         " [0, 2147483647]");
+      cur_.relative_position = int32_t(v);
+      have_pos_ = true;
+      return true;
+    }
+    if (kf_key_ == "frequency_modulation") {
+      if (!fits || v < 0 || v > std::numeric_limits<int32_t>::max())
+        return fail_kf_index_field(kf_key_, "out of range [0, 2147483647]");
+      return true;
+    }
+    return kf_float(double(v));
+  }
+  bool kf_float(double v) {
+    if (!kf_in_object_) return fail_kf_index("must be an object");
+    if (kf_key_ == "amplitude_modulation") {
+      if (!std::isfinite(v) || v < -1.0 || v > 1.0)
+        return fail_kf_index_field(kf_key_, "is out of range [-1, 1]");
+      cur_.amplitude = v;
+      have_amp_ = true;
+      return true;
+    }
+    if (kf_key_ == "relative_position" || kf_key_ == "frequency_modulation")
+      return fail_kf_index_field(kf_key_, "must be an integer in [0, 2147483647]");
+    return true;  // another field: ignored
+  }
+  bool scalar(Json v) {
+    if (kf_) {
+      if (!kf_in_object_) return fail_kf_index("must be an object");
+      if (kf_key_ == "relative_position" || kf_key_ == "amplitude_modulation" ||
+          kf_key_ == "frequency_modulation")
+        return kf_type_error();
+      return true;
+    }
+    return place(std::move(v)) != nullptr;
+  }
+  Json *place(Json v) {
+    if (stack_.empty()) {
+      root = std::move(v);
+      return &root;
+    }
+    Frame &f = stack_.back();
+    if (f.node->is_array()) {
+      f.node->push_back(std::move(v));
+      return &f.node->back();
+    }
+    return &((*f.node)[f.key] = std::move(v));
+  }
+  bool open(Json v) {
+    Json *n = place(std::move(v));
+    stack_.push_back({n, std::string()});
+    return true;
+  }
+};
+
 struct Reader {
   std::string error;
+  std::vector<std::vector<Keyframe>> *side = nullptr;
 
   bool fail(const std::string &path, const std::string &what) {
     if (error.empty()) error = (path.empty() ? "/" : path) + ": " + what;
@@ -128,6 +318,10 @@ struct Reader {
     std::string signal;
     if (!str(v, p, "base_signal", &signal, false)) return false;
     const Json *kfs = member(v, p, "keyframes", true);
+    if (kfs && kfs->is_binary() && side && kfs->get_binary().subtype() < side->size()) {
+      e->keyframes = std::move((*side)[size_t(kfs->get_binary().subtype())]);
+      return true;
+    }
     if (!array(kfs, p + "/keyframes")) return false;
     e->keyframes.resize(kfs->size());
     for (size_t i = 0; i < kfs->size(); ++i)
@@ -267,13 +461,16 @@ void append_string(std::string *o, const std::string &s) {
 
 void append_number(std::string *o, double v) {
   char buf[32];
-  // %.9g: a double in [-1, 1] read back within 1e-9 of what was written.
-  const int n = std::snprintf(buf, sizeof buf, "%.9g", v);
-  o->append(buf, size_t(n));
+  // 9 significant digits: a double in [-1, 1] reads back within 1e-9 of
+  // what was written. std::to_chars: no locale, faster than snprintf.
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+  o->append(buf, size_t(r.ptr - buf));
 }
 
 void append_int(std::string *o, int64_t v) {
-  *o += std::to_string(v);
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  o->append(buf, size_t(r.ptr - buf));
 }
 
 }  // namespace
@@ -330,12 +527,13 @@ std::string validate(const Experience &e) {
           int64_t prev = -1;
           for (size_t ki = 0; ki < f.keyframes.size(); ++ki) {
             const Keyframe &k = f.keyframes[ki];
-            const std::string kp = ep + "/keyframes/" + std::to_string(ki);
             if (k.relative_position <= prev)
-              return kp + "/relative_position: keyframes must be strictly increasing (" +
+              return ep + "/keyframes/" + std::to_string(ki) +
+                     "/relative_position: keyframes must be strictly increasing (" +
                      std::to_string(k.relative_position) + " after " + std::to_string(prev) + ")";
             if (!std::isfinite(k.amplitude) || k.amplitude < -1.0 || k.amplitude > 1.0)
-              return kp + "/amplitude_modulation: is out of range [-1, 1]";
+              return ep + "/keyframes/" + std::to_string(ki) +
+                     "/amplitude_modulation: is out of range [-1, 1]";
             prev = k.relative_position;
           }
           if (prev >= 0) {
@@ -357,11 +555,13 @@ bool read_hjif(const std::string &text, Experience *out, std::string *error) {
   } else if (!depth_ok(text, kMaxDepth)) {
     err = "/: nests objects and arrays deeper than " + std::to_string(kMaxDepth) + " levels";
   } else {
-    const Json doc = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-    if (doc.is_discarded()) {
-      err = "/: is not valid JSON";
+    Builder b;
+    if (!Json::sax_parse(text, &b, nlohmann::json::input_format_t::json, /*strict=*/true)) {
+      err = b.error.empty() ? "/: is not valid JSON" : b.error;
     } else {
+      const Json &doc = b.root;
       Reader r;
+      r.side = &b.keyframes;
       Experience e;
       if (r.experience(doc, &e)) {
         err = validate(e);

@@ -294,6 +294,33 @@ TEST(Hjif, MalformedFilesNameTheFieldAndPath) {
   EXPECT_NE(err.find("/perceptions/0/channels/0/reference_device_id: no reference device 7"),
             std::string::npos)
       << err;
+  err = with([](nlohmann::json &k) {
+    k["perceptions"][0]["channels"][1]["bands"][0]["effects"][0]["keyframes"][4].erase(
+        "amplitude_modulation");
+  });
+  EXPECT_EQ(err,
+            "/perceptions/0/channels/1/bands/0/effects/0/keyframes/4/amplitude_modulation: "
+            "missing (required)");
+  err = with([](nlohmann::json &k) {
+    k["perceptions"][0]["channels"][0]["bands"][0]["effects"][0]["keyframes"][2]
+     ["relative_position"] = 80.5;
+  });
+  EXPECT_EQ(err,
+            "/perceptions/0/channels/0/bands/0/effects/0/keyframes/2/relative_position: must be "
+            "an integer in [0, 2147483647]");
+  err = with([](nlohmann::json &k) {
+    k["perceptions"][1]["channels"][2]["bands"][0]["effects"][0]["keyframes"][1] = 7;
+  });
+  EXPECT_EQ(err, "/perceptions/1/channels/2/bands/0/effects/0/keyframes/1: must be an object");
+  err = with([](nlohmann::json &k) {
+    k["perceptions"][0]["channels"][0]["bands"][0]["effects"][0]["keyframes"][0]
+     ["amplitude_modulation"] = "loud";
+  });
+  EXPECT_EQ(err,
+            "/perceptions/0/channels/0/bands/0/effects/0/keyframes/0/amplitude_modulation: must "
+            "be a number in [-1, 1]");
+  err = with([](nlohmann::json &k) { k["perceptions"][0]["channels"][0]["gain"] = "x"; });
+  EXPECT_NE(err.find("/perceptions/0/channels/0/gain: must be a number"), std::string::npos) << err;
   EXPECT_EQ(expect_refused("{\"version\": "), "/: is not valid JSON");
   EXPECT_EQ(expect_refused("[1, 2]"), "/: must be an object");
   // Deep nesting is refused before parsing: no stack overflow, no hang.
