@@ -26,7 +26,7 @@ Perception make_perception(int32_t id, const char *what, double full_scale,
   p.description = what;
   p.modality = "Force";
   ReferenceDevice dev;
-  dev.id = 0;
+  dev.id = 1;  // the schema's minimum
   dev.name =
       torque ? "gst-haptic device, torque full scale N·m" : "gst-haptic device, force full scale N";
   dev.maximum_amplitude = full_scale;
@@ -43,11 +43,13 @@ Perception make_perception(int32_t id, const char *what, double full_scale,
 
   for (int axis = 0; axis < 3; ++axis) {
     Channel c;
-    c.id = axis;
+    // Unique across the experience: the reference stream reader looks a
+    // channel up by its id in every perception (src/hjif/README.md).
+    c.id = axis + (torque ? 3 : 0);
     c.description = std::string(what) + " " + kAxisName[axis];
-    c.reference_device_id = 0;
+    c.reference_device_id = 1;
     c.body_part_mask = 0;
-    c.direction[size_t(axis)] = 1;
+    c.direction[size_t(axis)] = 127;  // unit vector, components in 1/127
     Band b;
     b.curve = o.curve;
     b.lower_frequency_limit_hz = 0;

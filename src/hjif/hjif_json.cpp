@@ -311,7 +311,10 @@ struct Reader {
     if (type != "Basis")
       return fail(p + "/effect_type", "\"" + type + "\" is not supported (Basis)");
     int64_t x = 0;
-    if (!integer(v, p, "id", 0, std::numeric_limits<int32_t>::max(), &x)) return false;
+    // id: required for reference effects only (the reference loader's
+    // rule); the reference Encoder writes basis effects without it.
+    x = -1;
+    if (!integer(v, p, "id", 0, std::numeric_limits<int32_t>::max(), &x, false)) return false;
     e->id = int32_t(x);
     if (!integer(v, p, "position", 0, std::numeric_limits<int32_t>::max(), &x)) return false;
     e->position = int32_t(x);
@@ -345,17 +348,18 @@ struct Reader {
     else
       return fail(p + "/curve_type", "\"" + curve + "\" is not supported (Linear, Cubic, Unknown)");
     int64_t x = 0;
-    if (!integer(v, p, "lower_frequency_limit", 0, std::numeric_limits<int32_t>::max(), &x))
-      return false;
+    if (!integer(v, p, "lower_frequency_limit", 0, 10000, &x)) return false;
     b->lower_frequency_limit_hz = int32_t(x);
-    if (!integer(v, p, "upper_frequency_limit", 0, std::numeric_limits<int32_t>::max(), &x))
-      return false;
+    if (!integer(v, p, "upper_frequency_limit", 0, 10000, &x)) return false;
     b->upper_frequency_limit_hz = int32_t(x);
     const Json *effs = member(v, p, "effects", true);
     if (!array(effs, p + "/effects")) return false;
     b->effects.resize(effs->size());
     for (size_t i = 0; i < effs->size(); ++i)
-      if (!effect((*effs)[i], p + "/effects/" + std::to_string(i), &b->effects[i])) return false;
+      if (!effect((*effs)[i], p + "/effects/" + std::to_string(i), &b->effects[i]))
+        return false;
+      else if (b->effects[i].id < 0)
+        b->effects[i].id = int32_t(i);  // no id given: its index
     return true;
   }
   bool channel(const Json &v, const std::string &p, Channel *c) {
@@ -364,8 +368,8 @@ struct Reader {
     if (!integer(v, p, "id", 0, std::numeric_limits<int32_t>::max(), &x)) return false;
     c->id = int32_t(x);
     if (!str(v, p, "description", &c->description)) return false;
-    if (!number(v, p, "gain", -1e6, 1e6, &c->gain)) return false;
-    if (!number(v, p, "mixing_coefficient", -1e6, 1e6, &c->mixing_coefficient)) return false;
+    if (!number(v, p, "gain", 0.0, 1e6, &c->gain)) return false;
+    if (!number(v, p, "mixing_coefficient", 0.0, 1e6, &c->mixing_coefficient)) return false;
     if (!integer(v, p, "body_part_mask", 0, std::numeric_limits<uint32_t>::max(), &x)) return false;
     c->body_part_mask = uint32_t(x);
     if (!integer(v, p, "reference_device_id", 0, std::numeric_limits<int32_t>::max(), &x, false))
@@ -407,7 +411,7 @@ struct Reader {
         const Json &d = (*devs)[i];
         ReferenceDevice &r = q->reference_devices[i];
         if (!object(d, dp)) return false;
-        if (!integer(d, dp, "id", 0, std::numeric_limits<int32_t>::max(), &x)) return false;
+        if (!integer(d, dp, "id", 1, std::numeric_limits<int32_t>::max(), &x)) return false;
         r.id = int32_t(x);
         if (!str(d, dp, "name", &r.name)) return false;
         if (!number(d, dp, "maximum_amplitude", 0.0, 1e9, &r.maximum_amplitude, false))
@@ -510,6 +514,16 @@ std::string validate(const Experience &e) {
         if (!found)
           return cp + "/reference_device_id: no reference device " +
                  std::to_string(c.reference_device_id) + " in this perception";
+      }
+      {
+        // The reference software's check: a direction is a unit vector with
+        // components in 1/127 (norm within 1 %).
+        const double nx = c.direction[0] / 127.0, ny = c.direction[1] / 127.0,
+                     nz = c.direction[2] / 127.0;
+        const double norm = std::sqrt(nx * nx + ny * ny + nz * nz);
+        if (norm != 0.0 && (norm < 0.99 || norm > 1.01))
+          return cp + "/direction: must be a unit vector, components in 1/127 (norm " +
+                 std::to_string(norm) + ")";
       }
       for (size_t bi = 0; bi < c.bands.size(); ++bi) {
         const Band &b = c.bands[bi];

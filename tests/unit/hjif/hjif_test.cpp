@@ -78,7 +78,7 @@ TEST(Hjif, MappingHasTheFieldsTheReferenceSoftwareNeeds) {
   const char *axes[3] = {"X", "Y", "Z"};
   for (int a = 0; a < 3; ++a) {
     EXPECT_TRUE(chans[a]["body_part_mask"].is_number_unsigned());
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(chans[a]["direction"][axes[k]], a == k ? 1 : 0);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(chans[a]["direction"][axes[k]], a == k ? 127 : 0);
     const auto &band = chans[a]["bands"][0];
     EXPECT_EQ(band["band_type"], "Curve");
     EXPECT_TRUE(band["lower_frequency_limit"].is_number_integer());
@@ -287,6 +287,10 @@ TEST(Hjif, MalformedFilesNameTheFieldAndPath) {
     k["perceptions"][0]["channels"][0]["bands"][0]["curve_type"] = "Wobbly";
   });
   EXPECT_NE(err.find("/perceptions/0/channels/0/bands/0/curve_type"), std::string::npos) << err;
+  err = with([](nlohmann::json &k) { k["perceptions"][0]["channels"][1]["direction"]["Y"] = 1; });
+  EXPECT_NE(err.find("/perceptions/0/channels/1/direction: must be a unit vector"),
+            std::string::npos)
+      << err;
   err = with([](nlohmann::json &k) { k["perceptions"] = 3; });
   EXPECT_EQ(err, "/perceptions: must be an array");
   err = with(
@@ -331,7 +335,7 @@ TEST(Hjif, MalformedFilesNameTheFieldAndPath) {
 
 TEST(Hjif, PlaybackRefusesWhatItCannotPlay) {
   Experience e = from_track(make_track(400), options());
-  e.perceptions[0].channels[0].direction = {{1, 1, 0}};
+  e.perceptions[0].channels[0].direction = {{90, 90, 0}};
   Playback pb;
   std::string err;
   EXPECT_FALSE(to_playback(e, &pb, &err));
