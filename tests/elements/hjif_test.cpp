@@ -8,6 +8,8 @@
 #include <gst/haptic/hapticmeta.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -231,6 +233,57 @@ TEST(HjifSync, PlaysBesideAVideo) {
   gst_object_unref(p);
   EXPECT_GT(s, 0.9);  // 0.96 s of track on the clock, not as fast as possible
   EXPECT_EQ(read_csv(csv).size(), 25u);
+}
+
+// hapticplay --export writes what it renders; --track plays it back
+// instead of analysing: the same force at every frame (within one step).
+std::string tool(const char *name) {
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) return "";
+  exe[n] = 0;
+  std::string dir(exe);
+  dir.erase(dir.rfind('/'));
+  const std::string p = dir + "/../../gst/tools/" + name;
+  return access(p.c_str(), X_OK) == 0 ? p : "";
+}
+
+int sh(const std::string &cmd) {
+  return std::system(cmd.c_str());
+}
+
+TEST(HjifHapticplay, ExportThenTrackRendersTheSameForce) {
+  const std::string play = tool("hapticplay"), gen = tool("hapticgen");
+  if (play.empty() || gen.empty()) GTEST_SKIP() << "hapticplay or hapticgen not built";
+  const std::string d = ::testing::TempDir();
+  const std::string clip = d + "hjif_pan.webm", track = d + "hjif_pan.hjif";
+  const std::string a = d + "hjif_pan_a.csv", b = d + "hjif_pan_b.csv";
+  ASSERT_EQ(sh("'" + gen + "' -q --scene pan --size 160x120 --frames 20 --velocity 100,0 -o '" +
+               clip + "'"),
+            0);
+  ASSERT_EQ(sh("DISPLAY= WAYLAND_DISPLAY= '" + play + "' '" + clip +
+               "' -q --fast --fmax 2 --device 'record:" + a + "' --export '" + track + "'"),
+            0);
+  ASSERT_EQ(sh("DISPLAY= WAYLAND_DISPLAY= '" + play + "' '" + clip +
+               "' -q --fast --fmax 2 --device 'record:" + b + "' --track '" + track + "'"),
+            0);
+  const auto ra = read_csv(a), rb = read_csv(b);
+  ASSERT_EQ(ra.size(), 20u);
+  ASSERT_EQ(rb.size(), ra.size());
+  double worst = 0, biggest = 0;
+  for (size_t i = 0; i < ra.size(); ++i) {
+    // Positions are whole ms (timescale 1000): a 30 fps frame at 33.333 ms
+    // plays at 33 ms.
+    EXPECT_LE(std::abs(rb[i][0] - ra[i][0]), 0.5e6) << "pts of frame " << i;
+    for (int k = 1; k <= 3; ++k) {
+      worst = std::max(worst, std::abs(rb[i][size_t(k)] - ra[i][size_t(k)]));
+      biggest = std::max(biggest, std::abs(ra[i][size_t(k)]));
+    }
+  }
+  EXPECT_GT(biggest, 0.5);  // the pan is felt
+  EXPECT_LE(worst, 2.0 * 2.0 / 255.0 + 1e-6);
+  // The track is refused with a sentence when it is not .hjif or .hmpg.
+  EXPECT_NE(sh("'" + play + "' '" + clip + "' --track x.csv 2>/dev/null"), 0);
 }
 
 }  // namespace
