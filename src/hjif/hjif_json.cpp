@@ -465,9 +465,9 @@ void append_string(std::string *o, const std::string &s) {
 
 void append_number(std::string *o, double v) {
   char buf[32];
-  // 9 significant digits: a double in [-1, 1] reads back within 1e-9 of
+  // 7 significant digits: an amplitude in [-1, 1] reads back within 5e-7 of
   // what was written. std::to_chars: no locale, faster than snprintf.
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 7);
   o->append(buf, size_t(r.ptr - buf));
 }
 
@@ -599,7 +599,7 @@ std::string write_hjif(const Experience &e) {
     for (const Channel &c : p.channels)
       for (const Band &b : c.bands)
         for (const Effect &f : b.effects) n_kf += f.keyframes.size();
-  o.reserve(4096 + n_kf * 64);
+  o.reserve(4096 + n_kf * 72);
   o += "{\n  \"version\": ";
   append_string(&o, e.version);
   o += ",\n  \"profile\": ";

@@ -104,7 +104,7 @@ TEST(Hjif, JsonRoundTripKeepsTheForce) {
   EXPECT_TRUE(pb.has_torque);
   EXPECT_DOUBLE_EQ(pb.fmax_n, 4.0);
   EXPECT_DOUBLE_EQ(pb.tau_max_nm, 0.5);
-  expect_same_force(track, pb, 0.01);  // JSON keeps 9 digits: far inside a step
+  expect_same_force(track, pb, 0.01);  // JSON keeps 7 digits: far inside a step
 }
 
 TEST(Hjif, BinaryRoundTripWithinOneStep) {
