@@ -57,7 +57,11 @@ std::string run(const std::string &desc, GstElement **keep = nullptr) {
     g_clear_error(&err);
     return m;
   }
-  if (keep) *keep = p;
+  g_clear_error(&err);  // a warning on success
+  if (keep)
+    *keep = p;
+  else
+    gst_object_unref(p);
   return "";
 }
 
@@ -107,7 +111,9 @@ std::string write_track(const std::string &path, const std::vector<Frame> &frame
   }
   gst_app_src_end_of_stream(GST_APP_SRC(src));
   gst_object_unref(src);
-  return play(p);
+  const std::string result = play(p);
+  gst_object_unref(p);
+  return result;
 }
 
 std::vector<std::vector<double>> read_csv(const std::string &path) {
