@@ -14,3 +14,4 @@ subdir('synth')     # haptic_synth_dep: scenes with exact ground truth
 subdir('overlay')   # haptic_overlay_dep: tracks, region and force drawn on a frame
 subdir('evdev')     # haptic_evdev_dep: force-feedback joysticks, wheels, gamepads (Linux evdev)
 subdir('audio')     # haptic_audio_dep: force to a carrier's envelope for shakers and voice coils
+subdir('hjif')      # haptic_hjif_dep: MPEG-I Haptics .hjif/.hmpg force tracks, no OpenCV

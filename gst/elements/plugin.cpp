@@ -9,6 +9,8 @@
 #include "gstspidarsink.h"
 #include "gstevdevffsink.h"
 #include "gsthapticaudio.h"
+#include "gsthjifsink.h"
+#include "gsthjifsrc.h"
 
 static gboolean plugin_init(GstPlugin *plugin) {
   gboolean ok = FALSE;
@@ -20,6 +22,8 @@ static gboolean plugin_init(GstPlugin *plugin) {
   ok |= GST_ELEMENT_REGISTER(positpose, plugin);
   ok |= GST_ELEMENT_REGISTER(evdevffsink, plugin);
   ok |= GST_ELEMENT_REGISTER(hapticaudio, plugin);
+  ok |= GST_ELEMENT_REGISTER(hjifsink, plugin);
+  ok |= GST_ELEMENT_REGISTER(hjifsrc, plugin);
   return ok;
 }
 

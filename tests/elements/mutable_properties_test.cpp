@@ -67,6 +67,9 @@ std::string pipeline_for(const std::string &element) {
   // evdevffsink needs an event node: its PLAYING properties (gain,
   // update-rate, level-step) are changed in tests/elements/evdevffsink_test.cpp
   // on an emulated one.
+  else if (element == "hjifsink")
+    tail = "featuretrack ! flowvelocity ! gaincontrol ! hjifsink name=e location=" +
+           ::testing::TempDir() + "mutable_properties_hjifsink.hjif";
   return "appsrc name=src format=time caps=" +
          test_util::caps_string(GST_VIDEO_FORMAT_GRAY8, kW, kH) + " ! " + tail;
 }
@@ -217,7 +220,7 @@ TEST_P(MutableProperties, ChangingEachInPlayingKeepsTheStreamGoingToEos) {
 INSTANTIATE_TEST_SUITE_P(Plugin, MutableProperties,
                          ::testing::Values("featuretrack", "flowvelocity", "posit-pose",
                                            "gaincontrol", "hapticoverlay", "spidarsink",
-                                           "hapticaudio"),
+                                           "hapticaudio", "hjifsink"),
                          [](const auto &info) {
                            std::string s = info.param;
                            for (char &c : s)
