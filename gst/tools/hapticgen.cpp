@@ -4,10 +4,12 @@
 //   hapticgen --scene pan -o pan.webm --truth pan.csv
 //   hapticgen --scene objects --size 1280x720 --frames 150 -o objects.webm
 //   hapticgen --scene cube -o cube.webm --truth cube.csv --model cube.yml
+//   hapticgen --scene pan --texture photo.jpg --noise 2 --shutter 0.5 -o real.webm
 //
 // Pipeline: appsrc (BGR, PTS and duration on every buffer) ! videoconvert !
 // vp8enc (constant quality, near lossless so that corners survive) ! webmmux !
 // filesink. avenc_mpeg4 is not used: it writes broken timestamps here.
+#include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
 #include <gst/video/video.h>
@@ -30,6 +32,7 @@
 
 #include "synth/cube.h"
 #include "synth/scene.h"
+#include "synth/texture_warp.h"
 #include "synth/truth_csv.h"
 
 namespace {
@@ -64,6 +67,14 @@ const char kUsage[] =
     "  --blur SIGMA         Gaussian blur, px (default 0)\n"
     "  --illumination S     brightness drift, grey levels per second (default 0)\n"
     "  --textureless        flat grey: nothing to track\n"
+    "  --texture IMAGE      pan / rotate / zoom: the plane is this photograph (any image\n"
+    "                       GStreamer decodes: JPEG, PNG, ...), in grey, mirrored at its\n"
+    "                       borders, scaled up when smaller than the frame; same motion\n"
+    "                       and truth as the generated plane\n"
+    "  --shutter F          --texture: motion blur, exposure as a fraction 0..1 of the\n"
+    "                       frame interval, centred on the frame time (default 0)\n"
+    "  --shot-noise K       --texture: signal-dependent noise, variance K per grey level\n"
+    "                       (a sensor's photon noise; default 0), with --noise as read noise\n"
     "  --seed N             texture and noise seed (default 1)\n"
     "  --cq-level Q         VP8 constant quality 0..63, lower is better (default 4)\n"
     "  -q, --quiet          no progress line\n"
@@ -94,7 +105,8 @@ long parse_long(const std::string &opt, const std::string &s) {
 
 struct Options {
   std::string scene;
-  std::string output, truth, model;
+  std::string output, truth, model, texture;
+  double shutter = 0.0, shot_noise = 0.0;
   int width_px = 640, height_px = 480;
   double fps = 30.0;
   long frames = 90;
@@ -161,6 +173,14 @@ Options parse_args(int argc, char **argv) {
       if (o.blur < 0) die_usage("--blur must be >= 0");
     } else if (a == "--illumination") {
       o.illumination = parse_double(a, value());
+    } else if (a == "--texture") {
+      o.texture = value();
+    } else if (a == "--shutter") {
+      o.shutter = parse_double(a, value());
+      if (o.shutter < 0 || o.shutter > 1) die_usage("--shutter must be in [0, 1]");
+    } else if (a == "--shot-noise") {
+      o.shot_noise = parse_double(a, value());
+      if (o.shot_noise < 0) die_usage("--shot-noise must be >= 0");
     } else if (a == "--textureless") {
       o.textureless = true;
     } else if (a == "--seed") {
@@ -177,6 +197,12 @@ Options parse_args(int argc, char **argv) {
   }
   if (o.scene.empty()) die_usage("--scene is required");
   if (o.output.empty()) die_usage("-o OUT.webm is required");
+  if (!o.texture.empty() && o.scene != "pan" && o.scene != "rotate" && o.scene != "zoom")
+    die_usage("--texture applies to pan, rotate and zoom scenes");
+  if (!o.texture.empty() && o.textureless)
+    die_usage("--texture and --textureless exclude each other");
+  if (o.texture.empty() && (o.shutter > 0 || o.shot_noise > 0))
+    die_usage("--shutter and --shot-noise apply with --texture");
   return o;
 }
 
@@ -263,6 +289,62 @@ bool pipeline_failed(GstElement *pipeline) {
   return true;
 }
 
+// Decodes one image with GStreamer (decodebin: JPEG, PNG, ...) into BGR.
+// Returns an empty Mat and says why when it cannot.
+cv::Mat load_image(const std::string &path) {
+  if (!g_file_test(path.c_str(), G_FILE_TEST_IS_REGULAR)) {
+    std::fprintf(stderr, "hapticgen: --texture '%s': no such file\n", path.c_str());
+    return {};
+  }
+  GError *error = nullptr;
+  GstElement *p = gst_parse_launch(
+      "filesrc name=src ! decodebin ! videoconvert ! video/x-raw,format=BGR ! "
+      "appsink name=sink sync=false max-buffers=1",
+      &error);
+  if (!p || error) {
+    std::fprintf(stderr, "hapticgen: cannot build the image decoder: %s\n",
+                 error ? error->message : "?");
+    g_clear_error(&error);
+    if (p) gst_object_unref(p);
+    return {};
+  }
+  GstElement *src = gst_bin_get_by_name(GST_BIN(p), "src");
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(p), "sink");
+  g_object_set(src, "location", path.c_str(), nullptr);
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  cv::Mat out;
+  GstSample *sample = gst_app_sink_try_pull_sample(GST_APP_SINK(sink), 10 * GST_SECOND);
+  if (sample) {
+    GstVideoInfo info;
+    GstBuffer *buf = gst_sample_get_buffer(sample);
+    GstMapInfo map;
+    if (gst_video_info_from_caps(&info, gst_sample_get_caps(sample)) &&
+        gst_buffer_map(buf, &map, GST_MAP_READ)) {
+      out = cv::Mat(GST_VIDEO_INFO_HEIGHT(&info), GST_VIDEO_INFO_WIDTH(&info), CV_8UC3, map.data,
+                    GST_VIDEO_INFO_PLANE_STRIDE(&info, 0))
+                .clone();
+      gst_buffer_unmap(buf, &map);
+    }
+    gst_sample_unref(sample);
+  }
+  if (out.empty()) {
+    GstBus *bus = gst_element_get_bus(p);
+    GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+    GError *err = nullptr;
+    if (msg) gst_message_parse_error(msg, &err, nullptr);
+    std::fprintf(stderr, "hapticgen: --texture '%s' is not an image GStreamer decodes%s%s\n",
+                 path.c_str(), err ? ": " : "", err ? err->message : "");
+    g_clear_error(&err);
+    if (msg) gst_message_unref(msg);
+    gst_object_unref(bus);
+  }
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(src);
+  gst_object_unref(sink);
+  gst_object_unref(p);
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -271,12 +353,31 @@ int main(int argc, char **argv) {
   gst_init(&argc, &argv);
 
   std::optional<haptic::synth::SceneRenderer> scene;
+  std::optional<haptic::synth::TextureWarpRenderer> photo_scene;
   try {
-    scene.emplace(params);
+    if (opt.texture.empty()) {
+      scene.emplace(params);
+    } else {
+      const cv::Mat photo = load_image(opt.texture);
+      if (photo.empty()) return 2;
+      haptic::synth::TextureWarpParams tp;
+      tp.scene = params;
+      tp.shutter = opt.shutter;
+      tp.shot_noise = opt.shot_noise;
+      photo_scene.emplace(photo, tp);
+    }
   } catch (const std::exception &e) {
     std::fprintf(stderr, "hapticgen: %s\n", e.what());
     return 2;
   }
+  auto render_bgr = [&](int i, cv::Mat &out) {
+    if (photo_scene)
+      photo_scene->render_bgr(i, out);
+    else
+      scene->render_bgr(i, out);
+  };
+  auto pts_ns = [&](int i) { return photo_scene ? photo_scene->pts_ns(i) : scene->pts_ns(i); };
+  auto truth_of = [&](int i) { return photo_scene ? photo_scene->truth(i) : scene->truth(i); };
 
   std::ofstream truth_file;
   if (!opt.truth.empty()) {
@@ -358,13 +459,13 @@ int main(int argc, char **argv) {
     // Render straight into the buffer, honouring GStreamer's row stride.
     cv::Mat frame(params.height_px, params.width_px, CV_8UC3, map.data,
                   GST_VIDEO_INFO_PLANE_STRIDE(&info, 0));
-    scene->render_bgr(i, frame);
+    render_bgr(i, frame);
     gst_buffer_unmap(buf, &map);
-    GST_BUFFER_PTS(buf) = scene->pts_ns(i);
-    GST_BUFFER_DURATION(buf) = scene->pts_ns(i + 1) - scene->pts_ns(i);
+    GST_BUFFER_PTS(buf) = pts_ns(i);
+    GST_BUFFER_DURATION(buf) = pts_ns(i + 1) - pts_ns(i);
     GST_BUFFER_OFFSET(buf) = i;
     if (gst_app_src_push_buffer(GST_APP_SRC(src), buf) != GST_FLOW_OK) failed = true;
-    if (truth_file.is_open()) truth.write(scene->truth(i));
+    if (truth_file.is_open()) truth.write(truth_of(i));
     failed = failed || pipeline_failed(pipeline);
 
     const auto now = std::chrono::steady_clock::now();
@@ -391,8 +492,9 @@ int main(int argc, char **argv) {
   }
   if (!ok) return 1;
   if (!opt.quiet)
-    std::fprintf(stderr, "hapticgen: wrote %s (%d frames, %dx%d, %.3f fps, scene %s)%s%s\n",
+    std::fprintf(stderr, "hapticgen: wrote %s (%d frames, %dx%d, %.3f fps, scene %s%s%s)%s%s\n",
                  opt.output.c_str(), params.n_frames, params.width_px, params.height_px, params.fps,
-                 opt.scene.c_str(), opt.truth.empty() ? "" : ", truth ", opt.truth.c_str());
+                 opt.scene.c_str(), opt.texture.empty() ? "" : " on ", opt.texture.c_str(),
+                 opt.truth.empty() ? "" : ", truth ", opt.truth.c_str());
   return 0;
 }
