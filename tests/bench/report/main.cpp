@@ -3,12 +3,13 @@
 // directory; tests/bench/report/report.sh runs the sections, draws the plots
 // with gnuplot and writes the report.
 //
-//   bench-report motion|pose|chain|gain|all --out DIR [--quick]
-//                [--hapticgen PATH] [--media DIR]
+//   bench-report motion|pose|chain|gain|real|all --out DIR [--quick]
+//                [--hapticgen PATH] [--media DIR] [--clips DIR]
 //
 // chain and gain use the plugin of the build this executable is in (in a
-// registry of its own); chain needs hapticgen. --quick: smaller grids and
-// fewer frames (CI keeps it working).
+// registry of its own); chain needs hapticgen. --clips: opencv-doc's
+// examples/data, for real (the clips) and motion (photographs as textures).
+// --quick: smaller grids and fewer frames (CI keeps it working).
 #include <gst/gst.h>
 
 #include <cstdio>
@@ -33,6 +34,8 @@ int main(int argc, char **argv) {
       o.hapticgen = argv[++i];
     else if (a == "--media" && i + 1 < argc)
       o.media_dir = argv[++i];
+    else if (a == "--clips" && i + 1 < argc)
+      o.clips_dir = argv[++i];
     else if (section.empty() && a[0] != '-')
       section = a;
     else {
@@ -42,8 +45,8 @@ int main(int argc, char **argv) {
   }
   if (section.empty() || o.out_dir.empty()) {
     std::fprintf(stderr,
-                 "usage: bench-report motion|pose|chain|gain|all --out DIR [--quick] "
-                 "[--hapticgen PATH] [--media DIR]\n");
+                 "usage: bench-report motion|pose|chain|gain|real|all --out DIR [--quick] "
+                 "[--hapticgen PATH] [--media DIR] [--clips DIR]\n");
     return 2;
   }
   if (o.media_dir.empty()) o.media_dir = o.out_dir + "/media";
@@ -59,7 +62,13 @@ int main(int argc, char **argv) {
   if (all || section == "pose") rc |= report::run_pose(o);
   if (all || section == "motion") rc |= report::run_motion(o);
   if (all || section == "chain") rc |= report::run_chain(o);
-  if (!all && section != "gain" && section != "pose" && section != "motion" && section != "chain") {
+  if (section == "real") {
+    for (const char *e : {"featuretrack", "flowvelocity", "gaincontrol"})
+      bench::require_element("bench-report", e);
+    rc |= report::run_real(o);
+  }
+  if (!all && section != "gain" && section != "pose" && section != "motion" && section != "chain" &&
+      section != "real") {
     std::fprintf(stderr, "bench-report: unknown section %s\n", section.c_str());
     return 2;
   }

@@ -2,8 +2,8 @@
 # offer, and the whole chain. tests/bench/report/report.sh builds,
 # runs bench-report, draws the plots (gnuplot) and writes report/REPORT.md.
 bench_report = executable('bench-report',
-  'main.cpp', 'motion.cpp', 'pose.cpp', 'chain.cpp', 'gain.cpp',
-  dependencies : [gst_dep, gstcheck_dep, hapticmeta_dep, haptic_features_dep, haptic_motion_dep, haptic_gain_dep, haptic_synth_dep,
+  'main.cpp', 'motion.cpp', 'pose.cpp', 'chain.cpp', 'gain.cpp', 'real.cpp',
+  dependencies : [gst_dep, gstcheck_dep, gstapp_dep, gstvideo_dep, hapticmeta_dep, haptic_features_dep, haptic_motion_dep, haptic_gain_dep, haptic_synth_dep,
                   haptic_pose_dep])
 
 # The quick report end to end (needs gnuplot: pipelines/setup.sh --tests).

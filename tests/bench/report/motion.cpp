@@ -16,8 +16,17 @@
 // region; dense: pan, as its cost does not depend on content), median of
 // runs with min–max, one thread and OpenCV's default threads.
 //
+// Real textures (with --clips, opencv-doc's examples/data): photographs
+// (baboon.jpg: fur, fruits.jpg: smooth with flat areas, building.jpg:
+// repeated structure) as the plane of pan, rotate and zoom scenes
+// (synth/texture_warp.h, the same truth), and a pan with sensor noise (read
+// σ = 2, shot 0.3 per grey level) and motion blur (shutter 0.5); quick: baboon,
+// pan and rotate. 640×480 only; the same methods, the same error measure.
+//
 // Writes motion_configs.csv (one row per method and size, Pareto flags),
-// motion_scenes.csv (error per scene) and motion_summary.csv.
+// motion_scenes.csv (error per scene), motion_summary.csv and, with real
+// textures, motion_texture.csv (per method, pooled over the photo scenes,
+// with its own front) and motion_texture_scenes.csv.
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -30,6 +39,7 @@
 #include "motion/flow_velocity.h"
 #include "report_util.h"
 #include "synth/scene.h"
+#include "synth/texture_warp.h"
 
 namespace synth = haptic::synth;
 
@@ -80,10 +90,9 @@ std::vector<SceneCase> scene_cases(int w, int h) {
   return cases;
 }
 
-Prepared prepare(const SceneCase &c, int n_frames) {
-  synth::SceneParams p = c.params;
-  p.n_frames = n_frames;
-  const synth::SceneRenderer scene(p);
+template <class Renderer>
+Prepared prepare_with(const Renderer &scene, const SceneCase &c, int n_frames) {
+  const synth::SceneParams &p = c.params;
   Prepared out;
   out.name = c.name;
   const cv::Rect full(0, 0, p.width_px, p.height_px);
@@ -112,6 +121,61 @@ Prepared prepare(const SceneCase &c, int n_frames) {
     const int64_t dt = i > 0 ? scene.pts_ns(i) - scene.pts_ns(i - 1) : 0;
     out.dt_ns.push_back(dt);
     out.dt_s.push_back(static_cast<double>(dt) * 1e-9);
+  }
+  return out;
+}
+
+Prepared prepare(const SceneCase &c, int n_frames) {
+  SceneCase cc = c;
+  cc.params.n_frames = n_frames;
+  return prepare_with(synth::SceneRenderer(cc.params), cc, n_frames);
+}
+
+// A photograph as the plane (pan / rotate / zoom), with the same truth.
+Prepared prepare_texture(const cv::Mat &photo, const SceneCase &c, double shot, double shutter,
+                         int n_frames) {
+  synth::TextureWarpParams tp;
+  tp.scene = c.params;
+  tp.scene.n_frames = n_frames;
+  tp.shot_noise = shot;
+  tp.shutter = shutter;
+  SceneCase cc = c;
+  cc.params = tp.scene;
+  return prepare_with(synth::TextureWarpRenderer(photo, tp), cc, n_frames);
+}
+
+// The photo scenes of the real-texture set (see the top of this file).
+std::vector<Prepared> texture_scenes(const Options &o, int w, int h, int n_frames) {
+  std::vector<Prepared> out;
+  if (o.clips_dir.empty()) return out;
+  const std::vector<std::string> photos =
+      o.quick ? std::vector<std::string>{"baboon.jpg"}
+              : std::vector<std::string>{"baboon.jpg", "fruits.jpg", "building.jpg"};
+  for (const std::string &name : photos) {
+    const cv::Mat photo = load_image_bgr(o.clips_dir + "/" + name);
+    if (photo.empty()) {
+      std::fprintf(stderr, "motion: %s/%s does not load: no real texture from it\n",
+                   o.clips_dir.c_str(), name.c_str());
+      continue;
+    }
+    const std::string stem = name.substr(0, name.find('.'));
+    const auto pan = synth::default_scene(synth::SceneKind::Pan, w, h);
+    out.push_back(prepare_texture(photo, {stem + " pan", pan, RegionKind::Full}, 0, 0, n_frames));
+    out.push_back(
+        prepare_texture(photo,
+                        {stem + " rotate", synth::default_scene(synth::SceneKind::Rotate, w, h),
+                         RegionKind::OffCentre},
+                        0, 0, n_frames));
+    if (o.quick) continue;
+    out.push_back(prepare_texture(
+        photo,
+        {stem + " zoom", synth::default_scene(synth::SceneKind::Zoom, w, h), RegionKind::OffCentre},
+        0, 0, n_frames));
+    auto real = pan;
+    real.noise_sigma = 2.0;
+    real.seed = 7;
+    out.push_back(
+        prepare_texture(photo, {stem + " pan-sensor", real, RegionKind::Full}, 0.3, 0.5, n_frames));
   }
   return out;
 }
@@ -206,6 +270,11 @@ struct Result {
   Spread ms_1t, ms_mt;
   bool front_median = false, front_p95 = false;
   std::vector<std::vector<double>> rel, ang;  // per scene
+  // Real textures (640×480 only): per photo scene, pooled, its own front.
+  std::vector<std::vector<double>> tex_rel, tex_ang;
+  double tex_median = 0, tex_p95 = 0, tex_ang_median = 0;
+  int tex_failures = 0, tex_frames = 0;
+  bool tex_front = false;
 };
 
 // Pareto front on (ms one thread, error): no other point is at least as
@@ -284,7 +353,7 @@ int run_motion(const Options &o) {
   }
 
   std::vector<Result> results;
-  std::vector<std::string> scene_names;
+  std::vector<std::string> scene_names, tex_names;
   Runner runner;
   for (const cv::Size &size : sizes) {
     const std::string size_name = std::to_string(size.width) + "x" + std::to_string(size.height);
@@ -296,6 +365,14 @@ int run_motion(const Options &o) {
         scenes.push_back(prepare(c, n_frames));
     std::vector<size_t> every(scenes.size());
     for (size_t s = 0; s < scenes.size(); ++s) every[s] = s;
+    std::vector<Prepared> textures;
+    if (size.width == 640) textures = texture_scenes(o, size.width, size.height, n_frames);
+    std::vector<size_t> every_tex(textures.size());
+    for (size_t s = 0; s < textures.size(); ++s) every_tex[s] = s;
+    if (size.width == 640) {
+      tex_names.clear();
+      for (const auto &t : textures) tex_names.push_back(t.name);
+    }
     // Timing sets: LK on the three kinds of region (whole frame, object box,
     // fixed square: pan, objects, rotate); a dense flow costs the same on
     // any content (the whole frame), timed on pan.
@@ -312,6 +389,21 @@ int run_motion(const Options &o) {
       r.ang.assign(scenes.size(), {});
       cv::setNumThreads(1);
       runner.run(m, scenes, every, -1, &r.rel, &r.ang);
+      if (!textures.empty()) {
+        r.tex_rel.assign(textures.size(), {});
+        r.tex_ang.assign(textures.size(), {});
+        runner.run(m, textures, every_tex, -1, &r.tex_rel, &r.tex_ang);
+        std::vector<double> tr, ta;
+        for (size_t s = 0; s < textures.size(); ++s) {
+          tr.insert(tr.end(), r.tex_rel[s].begin(), r.tex_rel[s].end());
+          ta.insert(ta.end(), r.tex_ang[s].begin(), r.tex_ang[s].end());
+          for (const double a : r.tex_ang[s]) r.tex_failures += a >= 180.0;
+        }
+        r.tex_frames = static_cast<int>(tr.size());
+        r.tex_median = quantile(tr, 0.5);
+        r.tex_p95 = quantile(tr, 0.95);
+        r.tex_ang_median = quantile(ta, 0.5);
+      }
       const std::vector<size_t> &timing = m.kind == Method::Lk ? lk_timing : dense_timing;
       std::vector<double> t1, tm;
       for (int k = 0; k < runs; ++k) {
@@ -345,6 +437,51 @@ int run_motion(const Options &o) {
     mark_front(group, false);
     mark_front(group, true);
   }
+  // The front on the real textures: the same timing, the photo scenes' error.
+  {
+    std::vector<Result *> tex;
+    for (Result &r : results)
+      if (!r.tex_rel.empty()) tex.push_back(&r);
+    for (Result *a : tex) {
+      bool dominated = false;
+      for (const Result *b : tex)
+        if (b != a && b->ms_1t.median <= a->ms_1t.median && b->tex_median <= a->tex_median &&
+            (b->ms_1t.median < a->ms_1t.median || b->tex_median < a->tex_median))
+          dominated = true;
+      a->tex_front = !dominated;
+    }
+  }
+  const auto is_default_lk = [](const Method &m) {
+    const haptic::TrackerParams d;
+    return m.kind == Method::Lk && m.lk.detect.max_corners == d.detect.max_corners &&
+           m.lk.win_size_px == d.win_size_px && m.lk.pyramid_levels == d.pyramid_levels &&
+           m.lk.min_features == d.min_features;
+  };
+  if (!tex_names.empty()) {
+    Csv tex(o.out_dir + "/motion_texture.csv",
+            "size,method,label,max_features,win_size_px,pyramid_levels,min_features,"
+            "rel_err_median,rel_err_p95,ang_err_median_deg,no_estimate,frames,ms_1thread_median,"
+            "front_median,generated_rel_err_median,generated_front_median,is_default");
+    Csv tex_scenes(o.out_dir + "/motion_texture_scenes.csv",
+                   "size,label,scene,rel_err_median,rel_err_p95,ang_err_median_deg,front_median,"
+                   "is_default");
+    for (const Result &r : results) {
+      if (r.tex_rel.empty()) continue;
+      const bool lk = r.method.kind == Method::Lk;
+      std::fprintf(tex.file(), "%s,%s,%s,%d,%d,%d,%d,%.4f,%.4f,%.3f,%d,%d,%.3f,%d,%.4f,%d,%d\n",
+                   r.size.c_str(), kind_name(r.method), r.method.label.c_str(),
+                   lk ? r.method.lk.detect.max_corners : 0, lk ? r.method.lk.win_size_px : 0,
+                   lk ? r.method.lk.pyramid_levels : 0, lk ? r.method.lk.min_features : 0,
+                   r.tex_median, r.tex_p95, r.tex_ang_median, r.tex_failures, r.tex_frames,
+                   r.ms_1t.median, r.tex_front ? 1 : 0, r.rel_median, r.front_median ? 1 : 0,
+                   is_default_lk(r.method) ? 1 : 0);
+      for (size_t s = 0; s < r.tex_rel.size(); ++s)
+        std::fprintf(tex_scenes.file(), "%s,%s,%s,%.4f,%.4f,%.3f,%d,%d\n", r.size.c_str(),
+                     r.method.label.c_str(), tex_names[s].c_str(), quantile(r.tex_rel[s], 0.5),
+                     quantile(r.tex_rel[s], 0.95), quantile(r.tex_ang[s], 0.5), r.tex_front ? 1 : 0,
+                     is_default_lk(r.method) ? 1 : 0);
+    }
+  }
 
   Csv configs(o.out_dir + "/motion_configs.csv",
               "size,method,label,max_features,win_size_px,pyramid_levels,min_features,"
@@ -370,9 +507,7 @@ int run_motion(const Options &o) {
                 "size,label,scene,rel_err_median,rel_err_p95,ang_err_median_deg,front_median,"
                 "is_default");
   for (const Result &r : results) {
-    const bool is_default = r.method.kind == Method::Lk && r.method.lk.detect.max_corners == 200 &&
-                            r.method.lk.win_size_px == 21 && r.method.lk.pyramid_levels == 3 &&
-                            r.method.lk.min_features == 100;
+    const bool is_default = is_default_lk(r.method);
     for (size_t s = 0; s < r.rel.size(); ++s)
       std::fprintf(per_scene.file(), "%s,%s,%s,%.4f,%.4f,%.3f,%d,%d\n", r.size.c_str(),
                    r.method.label.c_str(), scene_names[s].c_str(), quantile(r.rel[s], 0.5),
@@ -393,18 +528,21 @@ int run_motion(const Options &o) {
   };
   for (const cv::Size &size : sizes) {
     const std::string size_name = std::to_string(size.width) + "x" + std::to_string(size.height);
-    const Result *def = nullptr, *fast = nullptr, *best = nullptr;
+    const Result *def = nullptr, *fast = nullptr, *best = nullptr, *other = nullptr;
     for (const Result &r : results) {
       if (r.size != size_name || r.method.kind != Method::Lk) continue;
       const auto &p = r.method.lk;
-      if (p.detect.max_corners == 200 && p.win_size_px == 21 && p.pyramid_levels == 3 &&
-          p.min_features == 100)
-        def = &r;
+      if (is_default_lk(r.method)) def = &r;
+      const haptic::TrackerParams d;
+      if (p.detect.max_corners == d.detect.max_corners && p.pyramid_levels == d.pyramid_levels &&
+          p.min_features == d.min_features && p.win_size_px == (d.win_size_px == 21 ? 11 : 21))
+        other = &r;
       if (!r.front_median) continue;
       if (!fast || r.ms_1t.median < fast->ms_1t.median) fast = &r;
       if (!best || r.rel_median < best->rel_median) best = &r;
     }
     if (def) line(*def, "featuretrack default");
+    if (other) line(*other, "the default with the other win-size (11 / 21)");
     if (fast) line(*fast, "fastest LK on the front");
     if (best) line(*best, "most accurate LK on the front");
     for (const Result &r : results)

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 namespace report {
 
 using Clock = std::chrono::steady_clock;
@@ -64,6 +66,7 @@ struct Options {
   std::string out_dir;
   std::string hapticgen;  // chain: the scene generator
   std::string media_dir;  // chain: where generated videos are kept (reused when present)
+  std::string clips_dir;  // real, motion: opencv-doc's examples/data (clips and photographs)
   bool quick = false;
 };
 
@@ -72,5 +75,9 @@ int run_motion(const Options &o);
 int run_pose(const Options &o);
 int run_chain(const Options &o);
 int run_gain(const Options &o);
+int run_real(const Options &o);
+
+// An image decoded by GStreamer (decodebin), BGR; empty when it cannot be.
+cv::Mat load_image_bgr(const std::string &path);
 
 }  // namespace report
