@@ -8,10 +8,15 @@
 #     --build-dir  the meson build to use (default: build/; set up if missing)
 #     --no-build   use the build as it is (the meson test does)
 #     --render-only  no measuring: plots and REPORT.md from the CSV files in DIR
-# Needs gnuplot: pipelines/setup.sh --report installs it.
+#     --clips DIR  opencv-doc's examples/data (real clips and photographs) for
+#                  the real-footage section; default: $HAPTIC_OPENCV_DOC, else
+#                  the cache ${XDG_CACHE_HOME:-~/.cache}/gst-haptic/opencv-doc,
+#                  which the full report fills with `apt-get download opencv-doc`
+#                  (quick: only when cached; offline: the section says it skipped)
+# Needs gnuplot and gstreamer1.0-libav: pipelines/setup.sh --report installs them.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../../.." && pwd)
-out="$root/report" build="$root/build" quick="" no_build="" render_only=""
+out="$root/report" build="$root/build" quick="" no_build="" render_only="" clips=${HAPTIC_OPENCV_DOC:-}
 while (($#)); do
   case $1 in
     --quick) quick=--quick ;;
@@ -19,7 +24,8 @@ while (($#)); do
     --build-dir) shift; build=${1:?--build-dir needs a directory} ;;
     --no-build) no_build=1 ;;
     --render-only) render_only=1 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    --clips) shift; clips=${1:?--clips needs a directory} ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "report.sh: unknown option $1 (--help lists them)" >&2; exit 2 ;;
   esac
   shift
@@ -60,11 +66,45 @@ section() {  # name, command...
   "$@"
   took[$name]=$(( $(date +%s) - t0 ))
 }
+# Real footage: opencv-doc's clips and photographs (examples/data).
+cache=${XDG_CACHE_HOME:-$HOME/.cache}/gst-haptic/opencv-doc
+data_rel=usr/share/doc/opencv-doc/examples/data
+real_status=""
+if [[ -z $clips && -f $cache/$data_rel/vtest.avi ]]; then
+  clips=$cache/$data_rel
+  real_status="from the cache ($cache)"
+elif [[ -z $clips && -n $quick ]]; then
+  real_status="skipped: the quick report never downloads, and opencv-doc is not in $cache (a full report, or --clips DIR, fills it)"
+elif [[ -z $clips ]]; then
+  echo "==> fetching opencv-doc (apt-get download) into $cache" >&2
+  mkdir -p "$cache"
+  if (cd "$cache" && timeout 300 apt-get download -q opencv-doc >&2 && deb=$(ls opencv-doc_*.deb | head -n 1) &&
+      dpkg-deb --fsys-tarfile "$deb" | tar -x "./$data_rel" && rm -f "$deb"); then
+    clips=$cache/$data_rel
+    real_status="fetched by \`apt-get download opencv-doc\` into $cache"
+  else
+    real_status="skipped: \`apt-get download opencv-doc\` failed (offline?); pass --clips DIR or set HAPTIC_OPENCV_DOC"
+  fi
+else
+  real_status="from $clips"
+fi
+if [[ -n $clips && ! -f $clips/vtest.avi ]]; then
+  real_status="skipped: $clips has no vtest.avi (it should be opencv-doc's examples/data)"
+  clips=""
+fi
+if [[ -n $clips ]] && ! gst-inspect-1.0 avdec_msmpeg4 >/dev/null 2>&1; then
+  real_status="$real_status; vtest.avi is DivX 3 and avdec_msmpeg4 is missing (gstreamer1.0-libav: pipelines/setup.sh --report), so it is skipped"
+fi
+echo "==> real footage: $real_status" >&2
+clips_arg=(); [[ -n $clips ]] && clips_arg=(--clips "$clips")
+rm -f "$out"/real_*.csv "$out"/motion_texture*.csv
 section gain "$bench" gain --out "$out" $quick
 section pose "$bench" pose --out "$out" $quick
-section motion "$bench" motion --out "$out" $quick
+section motion "$bench" motion --out "$out" $quick "${clips_arg[@]}"
 section chain "$bench" chain --out "$out" $quick --hapticgen "$build/gst/tools/hapticgen" \
   --media "$out/media"
+took[real]=0
+if [[ -n $clips ]]; then section real "$bench" real --out "$out" $quick --clips "$clips"; fi
 section servo bash -c "'$build/tests/bench/spidar/bench-spidar' --seconds $servo_s > '$out/spidar.txt'"
 awk 'BEGIN{print "key,value"} /^servo_|^machine_load/ {k=$1; $1=""; sub(/^ /,""); gsub(/,/,";"); print k "," $0}' \
   "$out/spidar.txt" > "$out/servo.csv"
@@ -75,8 +115,9 @@ total_s=$(( $(date +%s) - t_all ))
 cat > "$out/run.env" <<EOF
 mode=$mode servo_s=$servo_s total_s=$total_s made_utc="$(date -u '+%Y-%m-%d %H:%M UTC')"
 load_start="$load_start" load_end="$load_end"
-took_gain=${took[gain]} took_pose=${took[pose]} took_motion=${took[motion]} took_chain=${took[chain]} took_servo=${took[servo]}
+took_gain=${took[gain]} took_pose=${took[pose]} took_motion=${took[motion]} took_chain=${took[chain]} took_servo=${took[servo]} took_real=${took[real]}
 EOF
+printf 'real_status=%q\n' "$real_status" >> "$out/run.env"
 fi
 [[ -f $out/run.env ]] || { echo "report.sh: no measurements in $out (run without --render-only)" >&2; exit 1; }
 # shellcheck disable=SC1091
@@ -129,6 +170,43 @@ plot f using (strcol(2) eq "no" ? \$14 : 1/0):5:15:16 with xerrorbars pt 7 ps 1.
      f using (strcol(2) eq "no" ? \$14 : 1/0):5:1 with labels offset 0,1 font "sans,9" notitle
 EOF
 
+# Real footage: |F| per frame, one line per estimator at the default win-size
+# (and method=dis when measured), the cuts as dashed lines.
+real_plots=()
+if [[ -s $out/real_clips.csv ]]; then
+  rdef_win=$(awk -F, 'NR > 1 && $7 == 1 {print $6; exit}' "$out/real_clips.csv")
+  rm -f "$out"/real_plot_*.dat
+  n_plot=0
+  while IFS='|' read -r clip region png; do
+    grep -q "^$clip,$region," "$out/real_clips.csv" || continue
+    plot_lines="" k=0
+    while IFS= read -r v; do
+      k=$((k + 1))
+      dat="$out/real_plot_${n_plot}_$k.dat"
+      awk -F, -v c="$clip" -v r="$region" -v v="$v" '$1 == c && $2 == r && $3 == v {print $4 "," $5}' \
+        "$out/real_forces.csv" > "$dat"
+      plot_lines+="${plot_lines:+, }'$dat' using 1:2 with lines lw 1.5 title '$v'"
+    done < <(awk -F, -v c="$clip" -v r="$region" -v w="$rdef_win" \
+      'NR > 1 && $1 == c && $2 == r && ($6 == w || $5 == "dis") {print $3}' "$out/real_clips.csv")
+    arrows=$(awk -F, -v c="$clip" 'NR > 1 && $1 == c && !seen[$3]++ {print "set arrow from " $3 ", graph 0 to " $3 ", graph 1 nohead dt 2 lc rgb \"gray40\""}' "$out/real_cuts.csv")
+    gnuplot <<GP
+$plot_common
+set output "$out/$png"
+set title "|F| per frame, $clip, $region (2DOF chain, arctan, fmax = 2 N); dashed: cuts"
+set xlabel "frame"; set ylabel "|F| (N)"; set yrange [0:2.1]
+set key inside left top
+$arrows
+plot $plot_lines
+GP
+    real_plots+=("$png|$clip, $region")
+    n_plot=$((n_plot + 1))
+  done <<'LIST'
+Megamind.avi|whole frame|real_megamind.png
+vtest.avi|grass (low texture)|real_vtest_grass.png
+LIST
+  rm -f "$out"/real_plot_*.dat
+fi
+
 # --- the report ----------------------------------------------------------------
 # csv_md FILE FILTER COLUMNS HEADERS: a markdown table of the named columns
 # (by header name; "name%" shows the value as a percentage) of the rows
@@ -153,6 +231,14 @@ csv_md() {
       print line }' "$1"
 }
 
+default_label=$(awk -F, '$2 == "featuretrack default" {print $3; exit}' "$out/motion_summary.csv")
+clips_used=""; [[ -s $out/real_clips.csv || -s $out/motion_texture.csv ]] && clips_used=1
+# Why the default is what it is: the comparison of section 6, in words.
+default_note=$(awk -F, -v def="$default_label" '
+  $3 ~ /^lk f200 w(11|21) l3 m100$/ && $1 == "640x480" { m[$3] = $8; p[$3] = $9; t[$3] = $14 }
+  END { a = "lk f200 w11 l3 m100"; b = "lk f200 w21 l3 m100"
+    if (!(a in m) || !(b in m)) exit
+    printf "At 640×480, w11 against w21: median error %.2f %% against %.2f %%, p95 %.2f %% against %.2f %%, %.2f against %.2f ms a frame. The default is %s.", 100 * m[a], 100 * m[b], 100 * p[a], 100 * p[b], t[a], t[b], def }' "$out/motion_configs.csv")
 machine_model=$(lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print $2; exit}')
 cores=$(nproc)
 mem=$(awk '/MemTotal/ {printf "%.1f GiB", $2 / 1048576}' /proc/meminfo)
@@ -199,7 +285,7 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
   echo "| OpenCV / GStreamer | $opencv / $gst |"
   echo "| load average (1, 5, 15 min) | at start $load_start, at end $load_end |"
   echo
-  echo "Section times: gain $took_gain s, pose $took_pose s, motion $took_motion s, chain $took_chain s, servo $took_servo s."
+  echo "Section times: gain $took_gain s, pose $took_pose s, motion $took_motion s, chain $took_chain s, servo $took_servo s, real footage ${took_real:-0} s."
   echo "Timings are medians of repeated runs with the min–max spread beside them; each ratio is"
   echo "against its baseline measured in the same run. A load average above $cores means other"
   echo "programs shared the CPU: the spreads show how much."
@@ -220,7 +306,7 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
   echo "(quick: pan, objects, rotate, zoom, noise 8). Error per frame: |V − V_true| / |V_true| of the region"
   echo "velocity and the angle between them; a frame without an estimate counts as 100 % and 180°."
   echo "LK settings: f = max-features, w = win-size, l = pyramid-levels, m = min-features (re-detection"
-  echo "threshold); the element's default is f200 w21 l3 m100. Dense: DIS presets and Farneback (OpenCV's"
+  echo "threshold); the element's default is ${default_label#lk }. Dense: DIS presets and Farneback (OpenCV's"
   echo "sample parameters) on the whole frame, region velocity = mean flow over the region."
   echo
   for s in $sizes; do
@@ -319,7 +405,106 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
   csv_md "$out/gain_points.csv" "" "law alpha_s_px force_at_200_px_s_n force_at_400_px_s_n fraction_of_fmax_at_200 fraction_of_fmax_at_400" \
     "law|α (s/px)|F at 200 px/s (N)|F at 400 px/s (N)|F/Fmax at 200|F/Fmax at 400"
   echo
+  echo "## 5. Real footage"
+  echo
+  echo "Clips and photographs: Debian's \`opencv-doc\` (examples/data), $real_status. They are measured"
+  echo "in the full report, and in the quick one only when already cached (the quick report never downloads)."
+  echo
+  if [[ -s $out/motion_texture.csv ]]; then
+    echo "### 5.1 Error against known motion on real textures"
+    echo
+    echo "Photographs (baboon: fur; fruits: smooth, flat areas; building: repeated structure; quick: baboon"
+    echo "only) as the plane of the pan, rotate and zoom scenes of section 1 (\`hapticgen --texture\`,"
+    echo "src/synth/texture_warp.h: mirrored at the borders, band-limited, sampled by Catmull-Rom, the"
+    echo "same exact truth), and a pan through a simulated sensor (read noise σ = 2, shot noise 0.3 per grey"
+    echo "level, motion blur over half the frame interval). 640×480; the same error measure and timings as"
+    echo "section 1 (ms from the generated scenes); \"front\" is the Pareto front on these scenes' median error."
+    echo
+    csv_md "$out/motion_texture.csv" "is_default=1" "label rel_err_median% rel_err_p95% ang_err_median_deg no_estimate ms_1thread_median front_median generated_rel_err_median% generated_front_median" \
+      "default setting|median rel. error % (photos)|p95 %|median angle °|no estimate|ms 1 thread|on the photo front|median % generated|on the generated front"
+    echo
+    echo "The front on the photographs, and the dense methods:"
+    echo
+    awk -F, 'NR == 1 || $14 == 1 || $2 != "lk"' "$out/motion_texture.csv" > "$out/.tex_front.csv"
+    csv_md "$out/.tex_front.csv" "" "label rel_err_median% rel_err_p95% ang_err_median_deg no_estimate ms_1thread_median front_median generated_rel_err_median% generated_front_median" \
+      "setting|median rel. error % (photos)|p95 %|median angle °|no estimate|ms 1 thread|on the photo front|median % generated|on the generated front"
+    rm -f "$out/.tex_front.csv"
+    echo
+    echo "Per photo scene (median relative error %), the default, f200 l3 m100 at both window sizes, and DIS:"
+    echo
+    awk -F, 'NR == 1 { next }
+      ($8 == 1 || $2 ~ /^lk f200 w(11|21) l3 m100$/ || $2 ~ /^dis/) {
+        key = $2; if (!(key in seen)) { seen[key] = 1; order[++n] = key }
+        v[key, $3] = sprintf("%.2f", 100 * $4); if (!($3 in sc)) { sc[$3] = 1; scenes[++m] = $3 } }
+      END { line = "| setting |"; sep = "|---|"
+        for (j = 1; j <= m; j++) { line = line " " scenes[j] " |"; sep = sep "---|" }
+        print line; print sep
+        for (i = 1; i <= n; i++) { line = "| " order[i] " |"
+          for (j = 1; j <= m; j++) line = line " " v[order[i], scenes[j]] " |"
+          print line } }' "$out/motion_texture_scenes.csv"
+    echo
+  fi
+  if [[ -s $out/real_clips.csv ]]; then
+    echo "### 5.2 False force where nothing moves, and at cuts"
+    echo
+    echo "The 2DOF chain as a user runs it: \`filesrc ! decodebin ! videoconvert ! featuretrack ! flowvelocity"
+    echo "! gaincontrol method=arctan fmax=2\`, |F| from each buffer's force meta. vtest.avi (768×576, 10 fps,"
+    echo "static camera): two fixed regions nobody enters — \"region change\" is the largest share of the"
+    echo "region's pixels changing by more than 20 grey levels between two frames (sensor noise and"
+    echo "compression; a person crossing gives 10 % and more), so every newton there is false force."
+    echo "Megamind.avi (720×528 trailer, whole frame): the cuts are found from the luma histogram (a jump"
+    echo "of more than 0.15 in half the L1 distance of 64-bin histograms, and 3× the five before it)."
+    echo "A **jolt** is a frame whose |F| exceeds 1.25× the largest of the five before it plus 0.1 N (the"
+    echo "target: none at a cut or in a static region). min samples: the fewest features behind a frame"
+    echo "that produced force. Every flowvelocity estimator the build offers, at win-size 21 and 11."
+    echo
+    csv_md "$out/real_clips.csv" "" "clip region variant region_change_max% force_max_n force_p95_n force_median_n jolts jolt_frames cut_force_max_n cut_around_max_n min_samples" \
+      "clip|region|variant|region change %|max F (N)|p95 F (N)|median F (N)|jolts|jolt frames|max F at a cut (N)|max F in the 5 before (N)|min samples"
+    echo
+    for rp in "${real_plots[@]}"; do
+      echo "![|F| per frame, ${rp#*|}](${rp%%|*})"
+    done
+    echo
+    if [[ $(wc -l < "$out/real_cuts.csv") -gt 1 ]]; then
+      echo "Per cut:"
+      echo
+      csv_md "$out/real_cuts.csv" "" "clip variant cut_frame hist_diff force_at_cut_n max_5_before_n max_5_after_n is_jolt" \
+        "clip|variant|cut frame|histogram jump|F at the cut (N)|max F, 5 before (N)|max F, 5 after (N)|jolt"
+      echo
+    fi
+  fi
+  if [[ -z $clips_used ]]; then
+    echo "Nothing measured here: $real_status."
+    echo
+  fi
+  echo "## 6. featuretrack's default window"
+  echo
+  echo "The default is the LK setting marked \"featuretrack default\" in section 1 ($default_label). Both"
+  echo "window sizes at f200 l3 m100, on every set this report measured:"
+  echo
+  awk -F, -v tex="$out/motion_texture.csv" '
+    BEGIN { while ((getline l < tex) > 0) { split(l, f, ","); tm[f[3]] = f[8]; tp[f[3]] = f[9] } }
+    NR == 1 { print "| setting | size | median % generated | p95 % generated | ms 1 thread | min | max | median % photos | p95 % photos |"
+              print "|---|---|---|---|---|---|---|---|---|"; next }
+    $3 ~ /^lk f200 w(11|21) l3 m100$/ {
+      pm = ($1 == "640x480" && ($3 in tm)) ? sprintf("%.2f", 100 * tm[$3]) : "-"
+      pp = ($1 == "640x480" && ($3 in tp)) ? sprintf("%.2f", 100 * tp[$3]) : "-"
+      printf "| %s | %s | %.2f | %.2f | %.3f | %.3f | %.3f | %s | %s |\n", $3, $1, 100 * $8, 100 * $9, $14, $15, $16, pm, pp }' \
+    "$out/motion_configs.csv"
+  echo
+  if [[ -s $out/real_clips.csv ]]; then
+    def_est=$(awk -F, 'NR > 1 && $7 == 1 {print $4; exit}' "$out/real_clips.csv")
+    echo "On the real clips, flowvelocity's default estimator ($def_est):"
+    echo
+    csv_md "$out/real_clips.csv" "estimator=$def_est&method=$(awk -F, 'NR > 1 && $7 == 1 {print $5; exit}' "$out/real_clips.csv")" "clip region win_size force_max_n force_p95_n jolts" \
+      "clip|region|win-size|max F (N)|p95 F (N)|jolts"
+    echo
+  fi
+  echo "$default_note"
+  echo
   echo "CSV beside this file: motion_configs.csv, motion_scenes.csv, motion_summary.csv, pose.csv,"
-  echo "chain.csv, servo.csv (spidar.txt raw), gain_curves.csv, gain_points.csv."
+  echo "chain.csv, servo.csv (spidar.txt raw), gain_curves.csv, gain_points.csv; with real footage"
+  echo "motion_texture.csv, motion_texture_scenes.csv, real_clips.csv, real_cuts.csv, real_forces.csv,"
+  echo "real_scan.csv (per frame: the histogram jump and each region's change)."
 } > "$out/REPORT.md"
 echo "==> $out/REPORT.md ($mode run, $total_s s)"
