@@ -91,6 +91,11 @@ enum {
   PROP_ROI_SIZE,
   PROP_MODEL_FILE,
   PROP_LOCKED,
+  PROP_MIN_EIGEN,
+  PROP_MAX_ERROR,
+  PROP_FB_THRESHOLD,
+  PROP_CUT_THRESHOLD,
+  PROP_CUT_LOST_FRACTION,
 };
 
 // The enum of roi-mode is haptic::RegionMode, value for value.
@@ -203,6 +208,21 @@ static void gst_feature_track_set_property(GObject *object, guint prop_id, const
       g_free(self->model_file);
       self->model_file = g_value_dup_string(value);
       break;
+    case PROP_MIN_EIGEN:
+      p.min_eigen = g_value_get_double(value);
+      break;
+    case PROP_MAX_ERROR:
+      p.max_error = g_value_get_double(value);
+      break;
+    case PROP_FB_THRESHOLD:
+      p.fb_threshold_px = g_value_get_double(value);
+      break;
+    case PROP_CUT_THRESHOLD:
+      p.cut_histogram_distance = g_value_get_double(value);
+      break;
+    case PROP_CUT_LOST_FRACTION:
+      p.cut_lost_fraction = g_value_get_double(value);
+      break;
     case PROP_LOCKED:
       if (g_value_get_boolean(value))
         self->region->request_lock();
@@ -259,6 +279,21 @@ static void gst_feature_track_get_property(GObject *object, guint prop_id, GValu
       break;
     case PROP_LOCKED:
       g_value_set_boolean(value, self->region->locked());
+      break;
+    case PROP_MIN_EIGEN:
+      g_value_set_double(value, p.min_eigen);
+      break;
+    case PROP_MAX_ERROR:
+      g_value_set_double(value, p.max_error);
+      break;
+    case PROP_FB_THRESHOLD:
+      g_value_set_double(value, p.fb_threshold_px);
+      break;
+    case PROP_CUT_THRESHOLD:
+      g_value_set_double(value, p.cut_histogram_distance);
+      break;
+    case PROP_CUT_LOST_FRACTION:
+      g_value_set_double(value, p.cut_lost_fraction);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -367,14 +402,26 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
                        region.centre_px.y);
     }
     const std::vector<haptic::Track> &tracks = st->tracker.process(luma, region.roi_px, params);
-    if (self->region->follow(tracks)) {
-      GST_DEBUG_OBJECT(self, "lock lost: no feature followed inside the region for %d frames",
-                       haptic::RegionSelector::kLockPatienceFrames);
-      GST_HAPTIC_WARN_ONCE(st->warn_lock_lost, self, STREAM, FAILED,
-                           ("Lost the locked object: the region stays where it was; click or "
-                            "set locked=true to pick again."),
-                           ("no feature followed inside the region for %d frames",
-                            haptic::RegionSelector::kLockPatienceFrames));
+    const bool cut = st->tracker.cut_last_frame();
+    if (cut)
+      GST_DEBUG_OBJECT(self,
+                       "shot cut at %" GST_TIME_FORMAT
+                       " (luma histogram distance %.2f): tracks start anew",
+                       GST_TIME_ARGS(GST_BUFFER_PTS(buf)), st->tracker.last_histogram_distance());
+    if (self->region->follow(tracks, cut)) {
+      GST_DEBUG_OBJECT(self, "lock lost: %s", cut ? "shot cut" : "no feature followed");
+      if (cut)
+        GST_HAPTIC_WARN_ONCE(
+            st->warn_lock_lost, self, STREAM, FAILED,
+            ("Lost the locked object at a shot cut: the region stays where it "
+             "was; click or set locked=true to pick again."),
+            ("shot cut, luma histogram distance %.2f", st->tracker.last_histogram_distance()));
+      else
+        GST_HAPTIC_WARN_ONCE(st->warn_lock_lost, self, STREAM, FAILED,
+                             ("Lost the locked object: the region stays where it was; click or "
+                              "set locked=true to pick again."),
+                             ("no feature followed inside the region for %d frames",
+                              haptic::RegionSelector::kLockPatienceFrames));
     }
 
     // Δt for eq. (1)/(9), by the one policy of the chain (frame_clock.h).
@@ -402,6 +449,7 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
                               static_cast<gfloat>(r.width), static_cast<gfloat>(r.height)};
     meta->dt = dt.source == haptic::IntervalSource::None ? GST_CLOCK_TIME_NONE
                                                          : static_cast<GstClockTime>(dt.dt_ns);
+    meta->flags = cut ? GST_HAPTIC_TRACKS_FLAG_CUT : GST_HAPTIC_TRACKS_FLAG_NONE;
     guint n_status[3] = {0, 0, 0};  // new, followed, lost
     for (size_t i = 0; i < tracks.size(); ++i) {
       const haptic::Track &t = tracks[i];
@@ -420,10 +468,13 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
                        static_cast<guint>(tracks.size()));
     GST_LOG_OBJECT(self,
                    "frame %" GST_TIME_FORMAT
-                   ": %u followed, %u new, %u lost; region %dx%d at "
-                   "(%d,%d); dt %" G_GINT64_FORMAT " ns (%s)",
+                   ": %u followed, %u new, %u lost (%d by LK error, %d forward-backward); "
+                   "region %dx%d at (%d,%d); dt %" G_GINT64_FORMAT
+                   " ns (%s); histogram distance %.3f%s",
                    GST_TIME_ARGS(GST_BUFFER_PTS(buf)), n_status[1], n_status[0], n_status[2],
-                   r.width, r.height, r.x, r.y, dt.dt_ns, haptic::interval_source_name(dt.source));
+                   st->tracker.rejected_error(), st->tracker.rejected_fb(), r.width, r.height, r.x,
+                   r.y, dt.dt_ns, haptic::interval_source_name(dt.source),
+                   st->tracker.last_histogram_distance(), cut ? " (shot cut)" : "");
     warn_about_region(self, region, tracks.size());
   } catch (const cv::Exception &e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Feature tracking failed on this frame."),
@@ -616,6 +667,39 @@ static void gst_feature_track_class_init(GstFeatureTrackClass *klass) {
                            "roi-mode=lock: TRUE while the region follows its object; set TRUE to "
                            "pick again at the pointer (or roi-x/roi-y), FALSE to let go",
                            haptic::RegionSelector().locked(), flags));
+
+  g_object_class_install_property(
+      gobject_class, PROP_MIN_EIGEN,
+      g_param_spec_double("min-eigen", "Min eigenvalue",
+                          "A track is lost when its window's smallest gradient eigenvalue (per "
+                          "px, cv::calcOpticalFlowPyrLK's minEigThreshold) is below this: no "
+                          "texture to follow (0: off)",
+                          0.0, 1.0, tracker.min_eigen, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_MAX_ERROR,
+      g_param_spec_double("max-error", "Max error",
+                          "A track is lost when its Lucas-Kanade error (mean absolute intensity "
+                          "difference over the window, 0..255) is above this (0: off)",
+                          0.0, 255.0, tracker.max_error, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_FB_THRESHOLD,
+      g_param_spec_double("fb-threshold", "Forward-backward threshold",
+                          "A track is lost when tracking it back into the previous frame lands "
+                          "farther than this from where it started (px; 0: no check)",
+                          0.0, 1000.0, tracker.fb_threshold_px, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_CUT_THRESHOLD,
+      g_param_spec_double("cut-threshold", "Cut threshold",
+                          "A shot cut when the luma histogram of the whole frame changes by "
+                          "this much from the previous frame (half the L1 distance of the "
+                          "normalised histograms, 0..1; 0: off); no motion across it",
+                          0.0, 1.0, tracker.cut_histogram_distance, flags));
+  g_object_class_install_property(
+      gobject_class, PROP_CUT_LOST_FRACTION,
+      g_param_spec_double("cut-lost-fraction", "Cut lost fraction",
+                          "A shot cut when at least this fraction of the tracks is lost at "
+                          "once (of at least 10; 0: off)",
+                          0.0, 1.0, tracker.cut_lost_fraction, flags));
 
   gst_element_class_set_static_metadata(
       element_class, "Feature tracker", "Filter/Analyzer/Video",

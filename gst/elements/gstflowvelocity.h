@@ -10,6 +10,7 @@ G_DECLARE_FINAL_TYPE(GstFlowVelocity, gst_flow_velocity, GST, FLOW_VELOCITY, Gst
 typedef enum {
   GST_FLOW_VELOCITY_MEAN = 0,
   GST_FLOW_VELOCITY_MEDIAN = 1,
+  GST_FLOW_VELOCITY_ROBUST = 2,
 } GstFlowVelocityEstimator;
 
 GST_ELEMENT_REGISTER_DECLARE(flowvelocity);

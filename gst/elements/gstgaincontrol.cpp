@@ -35,6 +35,12 @@
  * law is scale-free: the factor cancels in V / Vmax(T) (a change of frame
  * height restarts Vmax(T), which was seen in the old px/s).
  *
+ * The motion meta's confidence (0..1; flowvelocity estimator=robust fills it
+ * from its inliers, 0 at a shot cut) scales the felt force and torque:
+ * F = c·f(V), the running maximum of the linear law fed c·|V|
+ * (src/gain/gain_law.h). A producer that says nothing leaves it at 1: the
+ * thesis's laws unchanged.
+ *
  * Changing method (or any property) while playing takes effect on the next
  * buffer: that is how a user swaps controllers. Only what the motion carries
  * is rendered: image motion gives force in x and y and no torque.
@@ -189,16 +195,20 @@ static GstFlowReturn gst_gain_control_transform_ip(GstBaseTransform *trans, GstB
   }
   GstHapticForceMeta *f = gst_buffer_add_haptic_force_meta(buf);
   f->law = law_enum(settings.law);
-  const cv::Vec3d force = self->controller->force(haptic::camera_to_device(v), settings);
+  // The motion's confidence scales what is felt (src/gain/gain_law.h).
+  const double confidence = motion->confidence;
+  const cv::Vec3d force =
+      self->controller->force(haptic::camera_to_device(v), settings, confidence);
   f->valid = motion->valid & GST_HAPTIC_DOF_LINEAR;
   for (int i = 0; i < 3; ++i) f->force[i] = force[i];
   if (motion->valid & GST_HAPTIC_DOF_ANGULAR) {
-    const cv::Vec3d torque = self->controller->torque(haptic::camera_to_device(w), settings);
+    const cv::Vec3d torque =
+        self->controller->torque(haptic::camera_to_device(w), settings, confidence);
     f->valid |= motion->valid & GST_HAPTIC_DOF_ANGULAR;
     for (int i = 0; i < 3; ++i) f->torque[i] = torque[i];
   }
-  GST_LOG_OBJECT(self, "F = (%.3f, %.3f, %.3f) N, Vmax(T) %.1f", force[0], force[1], force[2],
-                 self->controller->vmax());
+  GST_LOG_OBJECT(self, "F = (%.3f, %.3f, %.3f) N, confidence %.2f, Vmax(T) %.1f", force[0],
+                 force[1], force[2], confidence, self->controller->vmax());
   return GST_FLOW_OK;
 }
 

@@ -29,9 +29,49 @@ void FeatureTracker::set_model_points(const std::vector<cv::Point2f> &points_px)
 
 void FeatureTracker::reset() {
   have_prev_ = false;
+  have_hist_ = false;
   live_.clear();
   out_.clear();
   detected_last_ = false;
+  cut_last_ = false;
+  hist_distance_ = 0.0;
+  rejected_error_ = rejected_fb_ = 0;
+}
+
+// Every 4th pixel of every 4th row: 1/16 of the frame, enough for a
+// histogram of 32 bins (57600 samples at 1280×720).
+double FeatureTracker::histogram_distance(const cv::Mat &gray) {
+  constexpr int kStep = 4;
+  int count[kCutHistogramBins] = {};
+  int n = 0;
+  for (int y = kStep / 2; y < gray.rows; y += kStep) {
+    const uchar *row = gray.ptr<uchar>(y);
+    for (int x = kStep / 2; x < gray.cols; x += kStep) ++count[row[x] * kCutHistogramBins / 256];
+    n += (gray.cols - kStep / 2 + kStep - 1) / kStep;
+  }
+  double d = 0.0;
+  for (int b = 0; b < kCutHistogramBins; ++b) {
+    cur_hist_[b] = n > 0 ? static_cast<float>(count[b]) / n : 0.0f;
+    d += std::abs(cur_hist_[b] - prev_hist_[b]);
+  }
+  return have_hist_ ? 0.5 * d : 0.0;
+}
+
+// Called before tracking (out_ empty: every live track is reported here) or
+// after it (every live track is already in out_, as Tracked).
+void FeatureTracker::end_shot() {
+  const bool reported = !out_.empty();
+  for (Track &t : out_)
+    if (t.status == TrackStatus::Tracked) t.status = TrackStatus::Lost;
+  for (const Track &t : live_) {
+    if (reported) break;
+    Track lost = t;
+    lost.prev_px = t.cur_px;
+    lost.status = TrackStatus::Lost;
+    out_.push_back(lost);
+  }
+  live_.clear();
+  cut_last_ = true;
 }
 
 const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv::Rect &roi_in,
@@ -41,6 +81,8 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
   roi_ = roi_in & frame;
   out_.clear();
   detected_last_ = false;
+  cut_last_ = false;
+  rejected_error_ = rejected_fb_ = 0;
   const int win = std::max(5, p.win_size_px | 1);
   // The pyramid covers the region plus one window, so features near its edge
   // can still be followed out of it. Its size is rounded up to a step and it
@@ -79,6 +121,16 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
       gray(cur_crop), cur_pyr_, cv::Size(win, win), levels_wanted, true, cv::BORDER_REFLECT_101,
       cv::BORDER_CONSTANT, false /* copy: the frame is not ours to keep */);
 
+  // A shot cut by the histogram: nothing is followed across it.
+  const bool checks = !model_mode();
+  hist_distance_ = 0.0;
+  if (checks && p.cut_histogram_distance > 0) {
+    hist_distance_ = histogram_distance(gray);
+    if (have_prev_ && hist_distance_ >= p.cut_histogram_distance) end_shot();
+    std::copy(std::begin(cur_hist_), std::end(cur_hist_), std::begin(prev_hist_));
+    have_hist_ = true;
+  }
+
   if (have_prev_ && !live_.empty()) {
     // eq. (1)/(9) need p_i(t) and p_i(t+Δt): follow each live track by LK.
     // The crops may sit at different places; the initial guess carries the
@@ -111,14 +163,38 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
                                cv::Size(win, win), levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                                 p.max_iterations, p.epsilon_px),
-                               cv::OPTFLOW_USE_INITIAL_FLOW);
-    size_t kept = 0;
+                               cv::OPTFLOW_USE_INITIAL_FLOW, p.min_eigen > 0 ? p.min_eigen : 0.0);
+    // Forward-backward: from where each track landed back into the
+    // previous frame, starting at where it came from.
+    const bool fb = checks && p.fb_threshold_px > 0 && !live_.empty();
+    if (fb) {
+      back_pts_.assign(prev_pts_.begin(), prev_pts_.end());
+      cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, back_err_,
+                               cv::Size(win, win), levels,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                                p.max_iterations, p.epsilon_px),
+                               cv::OPTFLOW_USE_INITIAL_FLOW, p.min_eigen > 0 ? p.min_eigen : 0.0);
+    }
+    const double fb2 = p.fb_threshold_px * p.fb_threshold_px;
+    size_t kept = 0, followed = 0;
     for (size_t i = 0; i < live_.size(); ++i) {
       Track t = live_[i];
       t.prev_px = t.cur_px;
       const cv::Point2f next(next_pts_[i].x + cur_crop.x, next_pts_[i].y + cur_crop.y);
-      const bool ok =
+      bool ok =
           status_[i] && std::isfinite(next.x) && std::isfinite(next.y) && inside(cur_crop, next);
+      if (ok && checks && p.max_error > 0 && !(err_[i] <= p.max_error)) {
+        ok = false;
+        ++rejected_error_;
+      }
+      if (ok && fb) {
+        const double ex = back_pts_[i].x - prev_pts_[i].x, ey = back_pts_[i].y - prev_pts_[i].y;
+        if (!back_status_[i] || !(ex * ex + ey * ey <= fb2)) {
+          ok = false;
+          ++rejected_fb_;
+        }
+      }
+      ++followed;
       if (!ok) {
         t.status = TrackStatus::Lost;
         out_.push_back(t);
@@ -131,6 +207,13 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
       if (inside(roi_, next)) live_[kept++] = t;  // a track that left the region ends here
     }
     live_.resize(kept);
+    // A shot cut by the tracks: most of them lost at once.
+    if (checks && p.cut_lost_fraction > 0 && static_cast<int>(followed) >= kCutMinTracks) {
+      size_t lost = 0;
+      for (const Track &t : out_) lost += t.status == TrackStatus::Lost;
+      if (static_cast<double>(lost) >= p.cut_lost_fraction * static_cast<double>(out_.size()))
+        end_shot();
+    }
   } else {
     live_.clear();
   }

@@ -3,6 +3,22 @@
 //
 // Re-detects only when the live tracks fall below min_features, and then only
 // away from the live ones, so a track keeps its id for as long as it lives.
+//
+// A track LK claims to have followed is still rejected (reported Lost) when
+// it cannot be trusted as motion (src/features/README.md, "Tracks you can
+// trust"): its window's minimum eigenvalue is below min_eigen (no texture to
+// lock onto, cv::calcOpticalFlowPyrLK's minEigThreshold), its LK error (mean
+// absolute intensity difference over the window, 0..255) is above
+// max_error, or tracking it back from this frame to the previous one lands
+// more than fb_threshold_px from where it started (the forward-backward
+// check of Kalal, Mikolajczyk and Matas 2010).
+//
+// A shot cut (a hard cut in a film) is when the frame's luma histogram
+// jumps (cut_histogram_distance) or most followed tracks are lost at once
+// (cut_lost_fraction): every track of the old shot is reported Lost, none
+// Tracked, and the new shot is detected anew (cut_last_frame()).
+// Model mode (6DOF) follows its points with LK's status alone and never cuts:
+// a model point lost is lost for good.
 // The pyramid covers the region plus a margin of one LK window, not the whole
 // frame: a small region costs less. Every buffer is kept between frames; in
 // steady state process() allocates nothing.
@@ -36,7 +52,19 @@ struct TrackerParams {
   int pyramid_levels = 3;   // LK pyramid levels above the base
   int max_iterations = 20;  // LK termination
   double epsilon_px = 0.03;
+  // Rejection of tracks LK followed (header comment). 0 turns each off.
+  double min_eigen = 1e-4;       // minEigThreshold of cv::calcOpticalFlowPyrLK (its default)
+  double max_error = 40.0;       // LK error, mean |ΔI| over the window (0..255 levels)
+  double fb_threshold_px = 1.0;  // forward-backward distance (px)
+  // Shot cuts. 0 turns each off.
+  double cut_histogram_distance = 0.08;  // half the L1 distance of two luma histograms, 0..1
+  double cut_lost_fraction = 0.8;        // of at least kCutMinTracks followed tracks
 };
+
+// Fewer tracks followed than this never make a cut by cut_lost_fraction.
+constexpr int kCutMinTracks = 10;
+// Bins of the luma histogram of the cut detector (256 levels / 8).
+constexpr int kCutHistogramBins = 32;
 
 class FeatureTracker {
  public:
@@ -58,12 +86,24 @@ class FeatureTracker {
   bool model_mode() const { return !model_points_.empty(); }
 
   bool detected_last_frame() const { return detected_last_; }
+  // A shot cut between the previous frame and this one (header comment).
+  bool cut_last_frame() const { return cut_last_; }
+  // The luma-histogram distance to the previous frame (0..1; 0 on the first).
+  double last_histogram_distance() const { return hist_distance_; }
+  // Tracks rejected on this frame by each test (LK's own status, which
+  // min_eigen is part of, is not counted).
+  int rejected_error() const { return rejected_error_; }
+  int rejected_fb() const { return rejected_fb_; }
   uint64_t detections() const { return detections_; }
   const cv::Rect &last_roi() const { return roi_; }
 
  private:
   void detect(const cv::Mat &gray, const TrackerParams &p);
   void seed_model_points();
+  // Histogram of this frame into cur_hist_, its distance to prev_hist_.
+  double histogram_distance(const cv::Mat &gray);
+  // Every live track ends, reported Lost; the Tracked ones of out_ too.
+  void end_shot();
 
   std::vector<cv::Mat> prev_pyr_, cur_pyr_;
   cv::Rect prev_crop_;   // frame px covered by prev_pyr_
@@ -80,8 +120,14 @@ class FeatureTracker {
   std::vector<Track> out_;   // what process() returns
   std::vector<cv::Point2f> model_points_;
   std::vector<cv::Point2f> prev_pts_, next_pts_, live_pts_, new_pts_;
-  std::vector<uchar> status_;
-  std::vector<float> err_;
+  std::vector<uchar> status_, back_status_;
+  std::vector<float> err_, back_err_;
+  std::vector<cv::Point2f> back_pts_;
+  float prev_hist_[kCutHistogramBins] = {}, cur_hist_[kCutHistogramBins] = {};
+  bool have_hist_ = false;
+  bool cut_last_ = false;
+  double hist_distance_ = 0.0;
+  int rejected_error_ = 0, rejected_fb_ = 0;
   ShiTomasiDetector detector_;
 };
 

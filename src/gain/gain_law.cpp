@@ -1,5 +1,6 @@
 #include "gain/gain_law.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace haptic {
@@ -9,10 +10,14 @@ namespace {
 // One law on a vector: magnitude mode keeps the direction; per-axis mode
 // applies the scalar law to each component.
 cv::Vec3d apply_law(const cv::Vec3d &v, GainLaw law, bool per_axis, double max_out, double gain,
-                    RunningVmax &running) {
+                    RunningVmax &running, double confidence) {
+  const double c = std::isfinite(confidence) ? std::clamp(confidence, 0.0, 1.0) : 0.0;
   if (!finite(v) || !(max_out > 0.0)) return {0.0, 0.0, 0.0};
   const double speed = cv::norm(v);
-  const double vmax = running.update(speed);
+  // Vmax(T) of eq. (5) sees c·|V|: a velocity not trusted cannot raise it
+  // and make every later, trusted one feel weak (gain_law.h, confidence).
+  const double vmax = running.update(c * speed);
+  if (c == 0.0) return {0.0, 0.0, 0.0};
   cv::Vec3d out;
   if (law == GainLaw::Linear) {
     // eq. (3)/(36): F = k·V with k = Fmax / Vmax(T), eq. (4)/(38).
@@ -24,7 +29,7 @@ cv::Vec3d apply_law(const cv::Vec3d &v, GainLaw law, bool per_axis, double max_o
     if (speed == 0.0) return {0.0, 0.0, 0.0};
     out = v * (arctan_gain(speed, max_out, gain) / speed);
   }
-  return clamp_magnitude(out, max_out);
+  return clamp_magnitude(out * c, max_out);
 }
 
 }  // namespace
@@ -49,13 +54,13 @@ double RunningVmax::update(double speed) {
   return vmax_;
 }
 
-cv::Vec3d GainController::force(const cv::Vec3d &v, const GainSettings &s) {
-  return apply_law(v, s.law, s.per_axis, s.fmax_n, s.alpha, vmax_);
+cv::Vec3d GainController::force(const cv::Vec3d &v, const GainSettings &s, double confidence) {
+  return apply_law(v, s.law, s.per_axis, s.fmax_n, s.alpha, vmax_, confidence);
 }
 
-cv::Vec3d GainController::torque(const cv::Vec3d &w, const GainSettings &s) {
+cv::Vec3d GainController::torque(const cv::Vec3d &w, const GainSettings &s, double confidence) {
   // eq. (37)/(39)/(41) linear, eq. (45) arctan with β.
-  return apply_law(w, s.law, s.per_axis, s.tau_max_nm, s.beta, wmax_);
+  return apply_law(w, s.law, s.per_axis, s.tau_max_nm, s.beta, wmax_, confidence);
 }
 
 void GainController::reset() {

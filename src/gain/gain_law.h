@@ -75,13 +75,24 @@ double image_motion_to_law(int reference_height_px, int frame_height_px);
 
 // Vector gain controller with the state the linear law needs: separate
 // running maxima for linear and angular velocity (eq. (40) and (41)).
+//
+// Confidence (GstHapticMotionMeta.confidence, 0..1; src/motion/flow_velocity.h
+// says how the robust estimator sets it) scales what is felt, linearly:
+//   arctan  F = c · (2·Fmax/π)·atan(α·|V|) · V/|V|
+//   linear  F = c · (Fmax / Vmax(T))·V, with Vmax(T) the running maximum of
+//           c·|V| (eq. (5) fed the trusted speed), so |F| ≤ Fmax still and a
+//           velocity not trusted cannot raise Vmax(T) and mute what follows.
+// The force, not the velocity, is scaled: on the arctan law's flat top a
+// junk velocity of 2000 px/s at c = 0.1 gives 0.1·0.97·Fmax, where
+// atan(α·c·V) would still give 0.70·Fmax. c = 1 is the thesis's law; c = 0
+// (or NaN) renders nothing. Out-of-range values are clamped to 0..1.
 class GainController {
  public:
   // Linear velocity (any unit per second) → force in N; |result| ≤ fmax_n.
-  cv::Vec3d force(const cv::Vec3d &v, const GainSettings &s);
+  cv::Vec3d force(const cv::Vec3d &v, const GainSettings &s, double confidence = 1.0);
   // Angular velocity (deg/s for the arctan law's β) → torque in N·m;
   // |result| ≤ tau_max_nm.
-  cv::Vec3d torque(const cv::Vec3d &w, const GainSettings &s);
+  cv::Vec3d torque(const cv::Vec3d &w, const GainSettings &s, double confidence = 1.0);
   void reset();
   double vmax() const { return vmax_.value(); }
   double wmax() const { return wmax_.value(); }

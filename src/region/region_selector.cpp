@@ -140,10 +140,15 @@ FrameRegion RegionSelector::region_for_frame(cv::Size image_px) {
   return r;
 }
 
-bool RegionSelector::follow(const std::vector<Track> &tracks) {
+bool RegionSelector::follow(const std::vector<Track> &tracks, bool shot_cut) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (frame_mode_ != RegionMode::Lock || lock_ != LockState::Following || !lock_centre_px_)
     return false;
+  if (shot_cut) {  // the object belongs to the old shot
+    lock_ = LockState::Lost;
+    frames_without_tracks_ = 0;
+    return true;
+  }
   double dx = 0, dy = 0;
   int n = 0;
   for (const Track &t : tracks) {

@@ -14,7 +14,8 @@
 //              reset() from Following or Lost (after a flush the old centre
 //              means nothing);
 //   Following  picked; moves with the tracks followed inside it;
-//   Lost       no track followed inside it for kLockPatienceFrames;
+//   Lost       no track followed inside it for kLockPatienceFrames, or a
+//              shot cut (the object was in the old shot);
 //   Released   let_go() (locked=FALSE) from any state; reset() keeps it.
 //
 // Lost and Released keep the region where it was until Picking comes
@@ -108,8 +109,10 @@ class RegionSelector {
   FrameRegion region_for_frame(cv::Size image_px);
   // After tracking in the region of this frame: a followed region moves by
   // the mean displacement of the tracks followed inside it, the object's own
-  // motion. Returns true on the frame the object is lost (then Lost).
-  bool follow(const std::vector<Track> &tracks);
+  // motion. Returns true on the frame the object is lost (then Lost): no
+  // track followed inside it for kLockPatienceFrames, or at once when
+  // shot_cut (FeatureTracker::cut_last_frame()).
+  bool follow(const std::vector<Track> &tracks, bool shot_cut = false);
   // Tracks start anew (flush, segment, discont, caps): a followed or lost
   // lock picks again.
   void reset();

@@ -61,7 +61,7 @@ TEST(GainControl, PropertyDefaultsAreGainSettingsDefaults) {
 }
 
 TEST(GainControl, ArctanByDefaultImageYIsDeviceMinusY) {
-  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol fmax=2");
+  GstHarness *hh = gst_harness_new_parse("flowvelocity estimator=mean ! gaincontrol fmax=2");
   gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   // 30 px right, 40 px down in 0.25 s: V = (120, 160) px/s, |V| = 200.
   gst_harness_push(hh, buffer_with_tracks({{0, 0, 30, 40}}, GST_SECOND / 4));
@@ -80,7 +80,7 @@ TEST(GainControl, ArctanByDefaultImageYIsDeviceMinusY) {
 }
 
 TEST(GainControl, MethodSwapTakesEffectOnNextBufferAndFlushResetsVmax) {
-  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol name=g fmax=1");
+  GstHarness *hh = gst_harness_new_parse("flowvelocity estimator=mean ! gaincontrol name=g fmax=1");
   gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   GstElement *g = gst_harness_find_element(hh, "gaincontrol");
   auto push = [&](float dx) {
@@ -111,7 +111,7 @@ TEST(GainControl, MethodSwapTakesEffectOnNextBufferAndFlushResetsVmax) {
 }
 
 TEST(GainControl, NoMotionLinearGivesZeroNotNaN) {
-  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol method=linear");
+  GstHarness *hh = gst_harness_new_parse("flowvelocity estimator=mean ! gaincontrol method=linear");
   gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   for (int i = 0; i < 3; ++i) {
     gst_harness_push(hh, buffer_with_tracks({{1, 1, 1, 1}, {2, 2, 2, 2}}, kFrame));
@@ -154,7 +154,8 @@ namespace {
 // the caps alone say the frame size.
 cv::Vec3d force_at_height(int height, const std::string &props, float dx, float dy,
                           GstClockTime dt = GST_SECOND / 4) {
-  GstHarness *hh = gst_harness_new_parse(("flowvelocity ! gaincontrol " + props).c_str());
+  GstHarness *hh =
+      gst_harness_new_parse(("flowvelocity estimator=mean ! gaincontrol " + props).c_str());
   gst_harness_set_src_caps_str(hh,
                                caps_string(GST_VIDEO_FORMAT_GRAY8, height * 4 / 3, height).c_str());
   gst_harness_push(hh, buffer_with_tracks({{0, 0, dx, dy}}, dt));
@@ -216,7 +217,8 @@ TEST(GainControl, LinearLawIsUnaffectedByTheReferenceHeight) {
   // reference-height=0 give the same force, direction and size.
   for (const char *ref : {"", "reference-height=0"}) {
     GstHarness *hh = gst_harness_new_parse(
-        (std::string("flowvelocity ! gaincontrol method=linear fmax=1 ") + ref).c_str());
+        (std::string("flowvelocity estimator=mean ! gaincontrol method=linear fmax=1 ") + ref)
+            .c_str());
     gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 1280, 960).c_str());
     const std::vector<std::array<float, 2>> moves = {{30, -40}, {-15, 20}, {6, 8}};
     const std::vector<std::array<double, 2>> want = {{0.6, 0.8}, {-0.3, -0.4}, {0.12, -0.16}};
@@ -234,7 +236,7 @@ TEST(GainControl, LinearLawIsUnaffectedByTheReferenceHeight) {
 }
 
 TEST(GainControl, ReferenceHeightChangeWhilePlayingTakesEffectOnNextBuffer) {
-  GstHarness *hh = gst_harness_new_parse("flowvelocity ! gaincontrol fmax=1");
+  GstHarness *hh = gst_harness_new_parse("flowvelocity estimator=mean ! gaincontrol fmax=1");
   gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 1280, 960).c_str());
   GstElement *g = gst_harness_find_element(hh, "gaincontrol");
   auto push = [&]() {

@@ -262,7 +262,7 @@ TEST(SpidarSink, RecordsOneRowPerBufferAndZeroesOnEos) {
   close(fd);
   const std::string launch =
       std::string(
-          "flowvelocity ! gaincontrol ! spidarsink name=s sync=false device=record "
+          "flowvelocity estimator=mean ! gaincontrol ! spidarsink name=s sync=false device=record "
           "location=") +
       path;
   GstHarness *hh = gst_harness_new_parse(launch.c_str());

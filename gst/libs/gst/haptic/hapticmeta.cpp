@@ -43,6 +43,7 @@ gboolean tracks_init(GstMeta *meta, gpointer, GstBuffer *) {
   m->dt = GST_CLOCK_TIME_NONE;
   m->n_tracks = 0;
   m->tracks = nullptr;
+  m->flags = GST_HAPTIC_TRACKS_FLAG_NONE;
   return TRUE;
 }
 
@@ -61,6 +62,7 @@ gboolean tracks_transform(GstBuffer *dest, GstMeta *meta, GstBuffer *, GQuark ty
   if (!dst) return FALSE;
   dst->roi = src->roi;
   dst->dt = src->dt;
+  dst->flags = src->flags;
   if (src->n_tracks) memcpy(dst->tracks, src->tracks, src->n_tracks * sizeof(GstHapticTrack));
   scale_rect(&dst->roi, sx, sy);
   for (guint i = 0; i < dst->n_tracks; ++i) {

@@ -69,12 +69,22 @@ typedef struct {
   guint8 reserved[3];
 } GstHapticTrack;
 
+/* Bits of GstHapticTracksMeta.flags. */
+typedef enum {
+  GST_HAPTIC_TRACKS_FLAG_NONE = 0,
+  /* A shot cut between the previous frame and this one: every track of the
+   * old shot is LOST, the NEW ones are detected in the new shot, and no
+   * track is TRACKED across it (no motion to feel on this frame). */
+  GST_HAPTIC_TRACKS_FLAG_CUT = 1 << 0,
+} GstHapticTracksFlags;
+
 typedef struct {
   GstMeta meta;
   GstHapticRect roi; /* px, the region features were taken from */
   GstClockTime dt;   /* ns between the previous frame and this one, or GST_CLOCK_TIME_NONE */
   guint n_tracks;
   GstHapticTrack *tracks; /* n_tracks entries, owned by the meta */
+  guint flags;            /* GstHapticTracksFlags */
 } GstHapticTracksMeta;
 
 GType gst_haptic_tracks_meta_api_get_type(void);
