@@ -6,7 +6,9 @@
 //   objects                                          the selected object's box (3DOF)
 //   rotate, zoom                                     a fixed off-centre square (3DOF)
 // Methods: pyramidal LK (FeatureTracker + FlowVelocity, as featuretrack !
-// flowvelocity run) over a grid of max-features × win-size × pyramid-levels ×
+// flowvelocity run, with flowvelocity's default estimator; the label ends in
+// "mean" for the thesis's mean, measured at the default setting with both
+// windows) over a grid of max-features × win-size × pyramid-levels ×
 // re-detection threshold (min-features), and the dense flows OpenCV ships
 // (DIS presets, Farneback), whose region velocity is the mean flow over the
 // region. Error per frame: |V − V_true| / |V_true| and the angle between V
@@ -183,6 +185,7 @@ std::vector<Prepared> texture_scenes(const Options &o, int w, int h, int n_frame
 struct Method {
   enum Kind { Lk, Dis, Farneback } kind = Lk;
   haptic::TrackerParams lk;
+  haptic::FlowVelocitySettings velocity;  // flowvelocity's defaults unless the label says
   int dis_preset = 0;
   std::string label;
 };
@@ -214,8 +217,7 @@ class Runner {
           for (const auto &t : tracks)
             if (t.status == haptic::TrackStatus::Tracked) samples_.push_back({t.prev_px, t.cur_px});
           if (i > 0) {
-            const auto r =
-                fv_.estimate(samples_, sc.dt_ns[size_t(i)], 0.25, haptic::VelocityEstimator::Mean);
+            const auto r = fv_.estimate(samples_, sc.dt_ns[size_t(i)], m.velocity);
             valid = r.valid && r.n_moved > 0;
             v = r.velocity_px_s;
           }
@@ -332,6 +334,21 @@ int run_motion(const Options &o) {
                     std::to_string(l) + " m" + std::to_string(m.lk.min_features);
           methods.push_back(m);
         }
+  // The thesis's mean (eq. (2)/(10)) beside flowvelocity's default estimator,
+  // for the default max-features, levels and re-detection at both windows.
+  if (haptic::FlowVelocitySettings().estimator != haptic::VelocityEstimator::Mean) {
+    const haptic::TrackerParams d;
+    for (int w : {11, 21}) {
+      Method m;
+      m.kind = Method::Lk;
+      m.lk = d;
+      m.lk.win_size_px = w;
+      m.velocity.estimator = haptic::VelocityEstimator::Mean;
+      m.label = "lk f" + std::to_string(d.detect.max_corners) + " w" + std::to_string(w) + " l" +
+                std::to_string(d.pyramid_levels) + " m" + std::to_string(d.min_features) + " mean";
+      methods.push_back(m);
+    }
+  }
   const struct {
     int preset;
     const char *name;
@@ -453,9 +470,10 @@ int run_motion(const Options &o) {
   }
   const auto is_default_lk = [](const Method &m) {
     const haptic::TrackerParams d;
-    return m.kind == Method::Lk && m.lk.detect.max_corners == d.detect.max_corners &&
-           m.lk.win_size_px == d.win_size_px && m.lk.pyramid_levels == d.pyramid_levels &&
-           m.lk.min_features == d.min_features;
+    return m.kind == Method::Lk &&
+           m.velocity.estimator == haptic::FlowVelocitySettings().estimator &&
+           m.lk.detect.max_corners == d.detect.max_corners && m.lk.win_size_px == d.win_size_px &&
+           m.lk.pyramid_levels == d.pyramid_levels && m.lk.min_features == d.min_features;
   };
   if (!tex_names.empty()) {
     Csv tex(o.out_dir + "/motion_texture.csv",
@@ -534,7 +552,8 @@ int run_motion(const Options &o) {
       const auto &p = r.method.lk;
       if (is_default_lk(r.method)) def = &r;
       const haptic::TrackerParams d;
-      if (p.detect.max_corners == d.detect.max_corners && p.pyramid_levels == d.pyramid_levels &&
+      if (r.method.velocity.estimator == haptic::FlowVelocitySettings().estimator &&
+          p.detect.max_corners == d.detect.max_corners && p.pyramid_levels == d.pyramid_levels &&
           p.min_features == d.min_features && p.win_size_px == (d.win_size_px == 21 ? 11 : 21))
         other = &r;
       if (!r.front_median) continue;

@@ -306,7 +306,8 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
   echo "(quick: pan, objects, rotate, zoom, noise 8). Error per frame: |V − V_true| / |V_true| of the region"
   echo "velocity and the angle between them; a frame without an estimate counts as 100 % and 180°."
   echo "LK settings: f = max-features, w = win-size, l = pyramid-levels, m = min-features (re-detection"
-  echo "threshold); the element's default is ${default_label#lk }. Dense: DIS presets and Farneback (OpenCV's"
+  echo "threshold); the element's default is ${default_label#lk }. Each with flowvelocity's default estimator; a"
+  echo "label ending in \"mean\" is the thesis's plain mean. Dense: DIS presets and Farneback (OpenCV's"
   echo "sample parameters) on the whole frame, region velocity = mean flow over the region."
   echo
   for s in $sizes; do
@@ -486,7 +487,7 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
     BEGIN { while ((getline l < tex) > 0) { split(l, f, ","); tm[f[3]] = f[8]; tp[f[3]] = f[9] } }
     NR == 1 { print "| setting | size | median % generated | p95 % generated | ms 1 thread | min | max | median % photos | p95 % photos |"
               print "|---|---|---|---|---|---|---|---|---|"; next }
-    $3 ~ /^lk f200 w(11|21) l3 m100$/ {
+    $3 ~ /^lk f200 w(11|21) l3 m100( mean)?$/ {
       pm = ($1 == "640x480" && ($3 in tm)) ? sprintf("%.2f", 100 * tm[$3]) : "-"
       pp = ($1 == "640x480" && ($3 in tp)) ? sprintf("%.2f", 100 * tp[$3]) : "-"
       printf "| %s | %s | %.2f | %.2f | %.3f | %.3f | %.3f | %s | %s |\n", $3, $1, 100 * $8, 100 * $9, $14, $15, $16, pm, pp }' \
