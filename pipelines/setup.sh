@@ -3,7 +3,7 @@
 # builds it in ./build. Idempotent: a second run only rebuilds what changed.
 #   pipelines/setup.sh            build dependencies, runtime plugins, build
 #   pipelines/setup.sh --tests    also what the tests need
-#   pipelines/setup.sh --report   also gnuplot, for tests/bench/report/report.sh
+#   pipelines/setup.sh --report   also gnuplot and gstreamer1.0-libav, for tests/bench/report/report.sh
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -18,6 +18,8 @@ if [[ ${1:-} == --tests ]]; then
 fi
 if [[ ${1:-} == --report ]]; then
   pkgs+=(gnuplot-nox)
+  # The report's real-footage section: opencv-doc's vtest.avi is DivX 3 (avdec_msmpeg4).
+  pkgs+=(gstreamer1.0-libav)
 fi
 
 missing=()

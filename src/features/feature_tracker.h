@@ -48,7 +48,7 @@ struct Track {
 struct TrackerParams {
   ShiTomasiParams detect;   // max_corners doubles as max-features
   int min_features = 100;   // re-detect when fewer live tracks remain
-  int win_size_px = 21;     // LK window side
+  int win_size_px = 11;     // LK window side (the report, section 6, on the choice)
   int pyramid_levels = 3;   // LK pyramid levels above the base
   int max_iterations = 20;  // LK termination
   double epsilon_px = 0.03;

@@ -22,7 +22,10 @@
 // the cut against the largest of the five frames before and after it.
 // Variants: every flowvelocity estimator the element offers (read from its
 // enum, so a new one is measured without editing this file), at win-size 21
-// and 11, and featuretrack method=dis when the element has it.
+// and 11, and featuretrack method=dis when the element has it; and "before":
+// mean and median with featuretrack's track rejection and cut detection
+// switched off (fb-threshold, max-error, cut-threshold, cut-lost-fraction = 0,
+// when it has them), the chain as it was without them.
 //
 // Writes real_clips.csv, real_cuts.csv, real_forces.csv.
 #include <gst/app/gstappsink.h>
@@ -285,6 +288,14 @@ std::vector<std::string> enum_nicks(const char *factory, const char *property) {
   return out;
 }
 
+bool has_property(const char *factory, const char *property) {
+  GstElement *e = gst_element_factory_make(factory, nullptr);
+  if (!e) return false;
+  const bool has = g_object_class_find_property(G_OBJECT_GET_CLASS(e), property) != nullptr;
+  gst_object_unref(e);
+  return has;
+}
+
 int default_int(const char *factory, const char *property) {
   GstElement *e = gst_element_factory_make(factory, nullptr);
   if (!e) return 0;
@@ -336,6 +347,25 @@ int run_real(const Options &o) {
   const int default_win = default_int("featuretrack", "win-size");
   const std::vector<std::string> methods = enum_nicks("featuretrack", "method");
   std::vector<Variant> variants;
+  // The chain as it was before featuretrack rejected tracks and detected cuts
+  // (LK's own status alone): those properties switched off, in the same run.
+  const char *rejection[] = {"fb-threshold", "max-error", "cut-threshold", "cut-lost-fraction"};
+  std::string off;
+  for (const char *prop : rejection)
+    if (has_property("featuretrack", prop)) off += std::string(" ") + prop + "=0";
+  if (!off.empty())
+    for (const char *est : {"mean", "median"}) {
+      if (o.quick && std::string(est) != "mean") continue;
+      if (std::find(estimators.begin(), estimators.end(), est) == estimators.end()) continue;
+      Variant v;
+      v.estimator = est;
+      v.method = "before";
+      v.win_size = 21;
+      v.label = std::string("before: estimator=") + est + " win-size=21 (no rejection or cuts)";
+      v.ft = "win-size=21" + off;
+      v.fv = std::string("estimator=") + est;
+      variants.push_back(v);
+    }
   const std::vector<int> wins = o.quick ? std::vector<int>{default_win} : std::vector<int>{21, 11};
   for (const std::string &est : estimators) {
     if (o.quick && est != default_estimator && est != "mean") continue;
@@ -364,7 +394,7 @@ int run_real(const Options &o) {
   Csv summary(o.out_dir + "/real_clips.csv",
               "clip,region,variant,estimator,method,win_size,is_default,frames,region_change_max,"
               "force_max_n,force_p95_n,force_median_n,jolts,jolt_frames,cuts,cut_force_max_n,"
-              "cut_around_max_n,min_samples");
+              "cut_around_max_n,jolts_after_cut,min_samples");
   Csv cuts_csv(o.out_dir + "/real_cuts.csv",
                "clip,variant,cut_frame,hist_diff,force_at_cut_n,max_5_before_n,max_5_after_n,"
                "is_jolt");
@@ -428,6 +458,7 @@ int run_real(const Options &o) {
           jolt_frames += (k ? " " : "") + std::to_string(where[k]);
         if (where.size() > 12) jolt_frames += " ...";
         double cut_max = 0.0, around_max = 0.0;
+        int after_cut = 0;  // jolts in the five frames after a cut (the new shot's first force)
         for (const int c : scan.cuts) {
           if (c >= static_cast<int>(f.size())) continue;
           double before = 0.0, after = 0.0;
@@ -436,20 +467,23 @@ int run_real(const Options &o) {
           for (int k = c + 1; k <= std::min<int>(c + 5, int(f.size()) - 1); ++k)
             after = std::max(after, f[size_t(k)].force_n);
           const bool jolt = std::find(where.begin(), where.end(), c) != where.end();
+          for (const int j : where) after_cut += j > c && j <= c + 5;
           cut_max = std::max(cut_max, f[size_t(c)].force_n);
           around_max = std::max(around_max, before);
           std::fprintf(cuts_csv.file(), "%s,%s,%d,%.3f,%.3f,%.3f,%.3f,%d\n", clip.file.c_str(),
                        v.label.c_str(), c, scan.hist_diff[size_t(c)], f[size_t(c)].force_n, before,
                        after, jolt ? 1 : 0);
         }
-        const bool is_default = v.estimator == default_estimator && v.win_size == default_win;
-        std::fprintf(
-            summary.file(), "%s,%s,%s,%s,%s,%d,%d,%zu,%.4f,%.3f,%.3f,%.3f,%d,%s,%zu,%.3f,%.3f,%d\n",
-            clip.file.c_str(), reg.name.c_str(), v.label.c_str(), v.estimator.c_str(),
-            v.method.c_str(), v.win_size, is_default ? 1 : 0, f.size(), scan.region_change_max[r],
-            quantile(mag, 1.0), quantile(mag, 0.95), quantile(mag, 0.5), nj,
-            jolt_frames.empty() ? "-" : jolt_frames.c_str(), scan.cuts.size(), cut_max, around_max,
-            min_samples == (1 << 30) ? 0 : min_samples);
+        const bool is_default =
+            v.estimator == default_estimator && v.win_size == default_win && v.method != "before";
+        std::fprintf(summary.file(),
+                     "%s,%s,%s,%s,%s,%d,%d,%zu,%.4f,%.3f,%.3f,%.3f,%d,%s,%zu,%.3f,%.3f,%d,%d\n",
+                     clip.file.c_str(), reg.name.c_str(), v.label.c_str(), v.estimator.c_str(),
+                     v.method.c_str(), v.win_size, is_default ? 1 : 0, f.size(),
+                     scan.region_change_max[r], quantile(mag, 1.0), quantile(mag, 0.95),
+                     quantile(mag, 0.5), nj, jolt_frames.empty() ? "-" : jolt_frames.c_str(),
+                     scan.cuts.size(), cut_max, around_max, after_cut,
+                     min_samples == (1 << 30) ? 0 : min_samples);
         std::fprintf(stderr, "real %s %s %s: max %.2f N, %d jolts\n", clip.file.c_str(),
                      reg.name.c_str(), v.label.c_str(), quantile(mag, 1.0), nj);
       }
