@@ -173,7 +173,7 @@ EOF
 # Real footage: |F| per frame, one line per estimator at the default win-size
 # (and method=dis when measured), the cuts as dashed lines.
 real_plots=()
-if [[ -s $out/real_clips.csv ]]; then
+if [[ -f $out/real_clips.csv ]] && (($(wc -l < "$out/real_clips.csv") > 1)); then
   rdef_win=$(awk -F, 'NR > 1 && $7 == 1 {print $6; exit}' "$out/real_clips.csv")
   rm -f "$out"/real_plot_*.dat
   n_plot=0
@@ -232,7 +232,8 @@ csv_md() {
 }
 
 default_label=$(awk -F, '$2 == "featuretrack default" {print $3; exit}' "$out/motion_summary.csv")
-clips_used=""; [[ -s $out/real_clips.csv || -s $out/motion_texture.csv ]] && clips_used=1
+rows() { [[ -f $1 ]] && (($(wc -l < "$1") > 1)); }
+clips_used=""; if rows "$out/real_clips.csv" || rows "$out/motion_texture.csv"; then clips_used=1; fi
 # Why the default is what it is: the comparison of section 6, in words.
 default_note=$(awk -F, -v def="$default_label" '
   $3 ~ /^lk f200 w(11|21) l3 m100$/ && $1 == "640x480" { m[$3] = $8; p[$3] = $9; t[$3] = $14 }
@@ -411,7 +412,7 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
   echo "Clips and photographs: Debian's \`opencv-doc\` (examples/data), $real_status. They are measured"
   echo "in the full report, and in the quick one only when already cached (the quick report never downloads)."
   echo
-  if [[ -s $out/motion_texture.csv ]]; then
+  if rows "$out/motion_texture.csv"; then
     echo "### 5.1 Error against known motion on real textures"
     echo
     echo "Photographs (baboon: fur; fruits: smooth, flat areas; building: repeated structure; quick: baboon"
@@ -445,7 +446,7 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
           print line } }' "$out/motion_texture_scenes.csv"
     echo
   fi
-  if [[ -s $out/real_clips.csv ]]; then
+  if rows "$out/real_clips.csv"; then
     echo "### 5.2 False force where nothing moves, and at cuts"
     echo
     echo "The 2DOF chain as a user runs it: \`filesrc ! decodebin ! videoconvert ! featuretrack ! flowvelocity"
@@ -493,7 +494,7 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
       printf "| %s | %s | %.2f | %.2f | %.3f | %.3f | %.3f | %s | %s |\n", $3, $1, 100 * $8, 100 * $9, $14, $15, $16, pm, pp }' \
     "$out/motion_configs.csv"
   echo
-  if [[ -s $out/real_clips.csv ]]; then
+  if rows "$out/real_clips.csv"; then
     def_est=$(awk -F, 'NR > 1 && $7 == 1 {print $4; exit}' "$out/real_clips.csv")
     echo "On the real clips, flowvelocity's default estimator ($def_est):"
     echo
