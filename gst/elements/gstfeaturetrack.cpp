@@ -96,6 +96,7 @@ enum {
   PROP_FB_THRESHOLD,
   PROP_CUT_THRESHOLD,
   PROP_CUT_LOST_FRACTION,
+  PROP_METHOD,
 };
 
 // The enum of roi-mode is haptic::RegionMode, value for value.
@@ -157,6 +158,19 @@ static GType gst_feature_track_roi_mode_get_type(void) {
       {0, nullptr, nullptr}};
   if (g_once_init_enter(&id))
     g_once_init_leave(&id, g_enum_register_static("GstFeatureTrackRoiMode", values));
+  return id;
+}
+
+static GType gst_feature_track_method_get_type(void) {
+  static gsize id = 0;
+  static const GEnumValue values[] = {
+      {GST_FEATURE_TRACK_METHOD_LK,
+       "Pyramidal Lucas-Kanade at each feature (thesis 3.1.2), with its checks", "lk"},
+      {GST_FEATURE_TRACK_METHOD_DIS,
+       "Dense inverse search flow (OpenCV DISOpticalFlow, ultrafast) read at each feature", "dis"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&id))
+    g_once_init_leave(&id, g_enum_register_static("GstFeatureTrackMethod", values));
   return id;
 }
 
@@ -222,6 +236,10 @@ static void gst_feature_track_set_property(GObject *object, guint prop_id, const
       break;
     case PROP_CUT_LOST_FRACTION:
       p.cut_lost_fraction = g_value_get_double(value);
+      break;
+    case PROP_METHOD:
+      p.method = g_value_get_enum(value) == GST_FEATURE_TRACK_METHOD_DIS ? haptic::TrackMethod::Dis
+                                                                         : haptic::TrackMethod::Lk;
       break;
     case PROP_LOCKED:
       if (g_value_get_boolean(value))
@@ -294,6 +312,10 @@ static void gst_feature_track_get_property(GObject *object, guint prop_id, GValu
       break;
     case PROP_CUT_LOST_FRACTION:
       g_value_set_double(value, p.cut_lost_fraction);
+      break;
+    case PROP_METHOD:
+      g_value_set_enum(value, p.method == haptic::TrackMethod::Dis ? GST_FEATURE_TRACK_METHOD_DIS
+                                                                   : GST_FEATURE_TRACK_METHOD_LK);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -701,6 +723,14 @@ static void gst_feature_track_class_init(GstFeatureTrackClass *klass) {
                           "once (of at least 10; 0: off)",
                           0.0, 1.0, tracker.cut_lost_fraction, flags));
 
+  g_object_class_install_property(
+      gobject_class, PROP_METHOD,
+      g_param_spec_enum("method", "Method",
+                        "How features are followed: lk (per feature, with min-eigen, max-error "
+                        "and fb-threshold) or dis (a dense flow over the region, read at each "
+                        "feature; a change restarts the tracks)",
+                        gst_feature_track_method_get_type(), GST_FEATURE_TRACK_METHOD_LK, flags));
+
   gst_element_class_set_static_metadata(
       element_class, "Feature tracker", "Filter/Analyzer/Video",
       "Shi-Tomasi features tracked by pyramidal Lucas-Kanade; attaches GstHapticTracksMeta",
@@ -718,6 +748,8 @@ static void gst_feature_track_class_init(GstFeatureTrackClass *klass) {
 
   GST_DEBUG_CATEGORY_INIT(gst_feature_track_debug, "featuretrack", 0, "Feature tracker");
   gst_type_mark_as_plugin_api(gst_feature_track_roi_mode_get_type(),
+                              static_cast<GstPluginAPIFlags>(0));
+  gst_type_mark_as_plugin_api(gst_feature_track_method_get_type(),
                               static_cast<GstPluginAPIFlags>(0));
 }
 

@@ -15,6 +15,11 @@ typedef enum {
   GST_FEATURE_TRACK_ROI_LOCK = 4,       /* picked once, then follows the object */
 } GstFeatureTrackRoiMode;
 
+typedef enum {
+  GST_FEATURE_TRACK_METHOD_LK = 0,  /* pyramidal Lucas-Kanade per feature */
+  GST_FEATURE_TRACK_METHOD_DIS = 1, /* dense inverse search flow read at each feature */
+} GstFeatureTrackMethod;
+
 GST_ELEMENT_REGISTER_DECLARE(featuretrack);
 
 G_END_DECLS

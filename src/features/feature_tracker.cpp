@@ -12,6 +12,20 @@ bool inside(const cv::Rect &r, const cv::Point2f &p) {
   return p.x >= r.x && p.y >= r.y && p.x < r.x + r.width && p.y < r.y + r.height;
 }
 
+// The flow (CV_32FC2) at a sub-pixel point, bilinear, clamped to the field.
+cv::Point2f flow_at(const cv::Mat &flow, cv::Point2f p) {
+  const float x = std::clamp(p.x, 0.0f, static_cast<float>(flow.cols - 1));
+  const float y = std::clamp(p.y, 0.0f, static_cast<float>(flow.rows - 1));
+  const int x0 = std::min(static_cast<int>(x), flow.cols - 2 < 0 ? 0 : flow.cols - 2);
+  const int y0 = std::min(static_cast<int>(y), flow.rows - 2 < 0 ? 0 : flow.rows - 2);
+  const int x1 = std::min(x0 + 1, flow.cols - 1), y1 = std::min(y0 + 1, flow.rows - 1);
+  const float ax = x - x0, ay = y - y0;
+  const cv::Vec2f &f00 = flow.at<cv::Vec2f>(y0, x0), &f01 = flow.at<cv::Vec2f>(y0, x1);
+  const cv::Vec2f &f10 = flow.at<cv::Vec2f>(y1, x0), &f11 = flow.at<cv::Vec2f>(y1, x1);
+  const cv::Vec2f f = (1 - ay) * ((1 - ax) * f00 + ax * f01) + ay * ((1 - ax) * f10 + ax * f11);
+  return {f[0], f[1]};
+}
+
 }  // namespace
 
 cv::Rect square_roi(cv::Size frame, double cx, double cy, double side_fraction) {
@@ -115,11 +129,19 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
   // tracks with (OpenCV's lkpyramid.cpp, "ofs.x >= winSize.width"). A pyramid from the old frame cannot be rebuilt, so a change of
   // either restarts the tracks: this frame detects anew.
   const int levels_wanted = std::max(0, p.pyramid_levels);
-  if (have_prev_ && (win != prev_win_px_ || levels_wanted != prev_levels_)) reset();
+  const bool dis = p.method == TrackMethod::Dis && !model_mode();
+  const TrackMethod method = dis ? TrackMethod::Dis : TrackMethod::Lk;
+  if (have_prev_ &&
+      (win != prev_win_px_ || levels_wanted != prev_levels_ || method != prev_method_))
+    reset();
 
-  const int levels = cv::buildOpticalFlowPyramid(
-      gray(cur_crop), cur_pyr_, cv::Size(win, win), levels_wanted, true, cv::BORDER_REFLECT_101,
-      cv::BORDER_CONSTANT, false /* copy: the frame is not ours to keep */);
+  int levels = levels_wanted;
+  if (dis)
+    gray(cur_crop).copyTo(cur_gray_);  // the frame is not ours to keep
+  else
+    levels = cv::buildOpticalFlowPyramid(
+        gray(cur_crop), cur_pyr_, cv::Size(win, win), levels_wanted, true, cv::BORDER_REFLECT_101,
+        cv::BORDER_CONSTANT, false /* copy: the frame is not ours */);
 
   // A shot cut by the histogram: nothing is followed across it.
   const bool checks = !model_mode();
@@ -158,7 +180,18 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
       prev_pts_.emplace_back(t.cur_px.x - prev_crop_.x, t.cur_px.y - prev_crop_.y);
       next_pts_.emplace_back(t.cur_px.x - cur_crop.x, t.cur_px.y - cur_crop.y);
     }
-    if (!live_.empty())
+    if (!live_.empty() && dis) {
+      // The crops are compared pixel for pixel, so the flow carries the
+      // offset between them: prev crop at x is this crop at x + flow(x).
+      if (!dis_) dis_ = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_ULTRAFAST);
+      dis_->calc(prev_gray_, cur_gray_, flow_);
+      status_.assign(live_.size(), 1);
+      err_.assign(live_.size(), 0.0f);
+      for (size_t i = 0; i < live_.size(); ++i) {
+        const cv::Point2f f = flow_at(flow_, prev_pts_[i]);
+        next_pts_[i] = prev_pts_[i] + f;
+      }
+    } else if (!live_.empty())
       cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, prev_pts_, next_pts_, status_, err_,
                                cv::Size(win, win), levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
@@ -166,7 +199,7 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
                                cv::OPTFLOW_USE_INITIAL_FLOW, p.min_eigen > 0 ? p.min_eigen : 0.0);
     // Forward-backward: from where each track landed back into the
     // previous frame, starting at where it came from.
-    const bool fb = checks && p.fb_threshold_px > 0 && !live_.empty();
+    const bool fb = checks && !dis && p.fb_threshold_px > 0 && !live_.empty();
     if (fb) {
       back_pts_.assign(prev_pts_.begin(), prev_pts_.end());
       cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, back_err_,
@@ -225,6 +258,8 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
   }
 
   std::swap(prev_pyr_, cur_pyr_);
+  std::swap(prev_gray_, cur_gray_);
+  prev_method_ = method;
   prev_crop_ = cur_crop;
   prev_win_px_ = win;
   prev_levels_ = levels_wanted;

@@ -25,6 +25,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <opencv2/video/tracking.hpp>
 #include <cstdint>
 #include <vector>
 
@@ -45,7 +46,16 @@ struct Track {
   uint32_t age = 0;  // frames this feature has been followed
 };
 
+// How a live track is followed into the next frame.
+enum class TrackMethod {
+  Lk,   // pyramidal Lucas-Kanade at each feature (3.1.2), with the checks above
+  Dis,  // dense inverse search flow (cv::DISOpticalFlow, ultrafast preset) over
+        // the crop, read at each feature (bilinear); no forward-backward or LK
+        // error (a dense flow has neither per feature), the cut tests stay
+};
+
 struct TrackerParams {
+  TrackMethod method = TrackMethod::Lk;
   ShiTomasiParams detect;   // max_corners doubles as max-features
   int min_features = 100;   // re-detect when fewer live tracks remain
   int win_size_px = 21;     // LK window side
@@ -106,6 +116,10 @@ class FeatureTracker {
   void end_shot();
 
   std::vector<cv::Mat> prev_pyr_, cur_pyr_;
+  // Dis: the crops of the previous and this frame, the flow between them.
+  cv::Mat prev_gray_, cur_gray_, flow_;
+  cv::Ptr<cv::DISOpticalFlow> dis_;
+  TrackMethod prev_method_ = TrackMethod::Lk;
   cv::Rect prev_crop_;   // frame px covered by prev_pyr_
   int prev_win_px_ = 0;  // LK window prev_pyr_ was padded for
   int prev_levels_ = 0;  // levels asked of prev_pyr_

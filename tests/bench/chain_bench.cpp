@@ -2,7 +2,10 @@
 // sequences, against baselines measured in the same run:
 //   decode     the pipeline decoding the file to fakesink
 //   chain      the same pipeline with featuretrack ! flowvelocity
-//   ours       FeatureTracker + FlowVelocity on the decoded frames, 1 thread
+//   ours       FeatureTracker + FlowVelocity on the decoded frames, 1 thread,
+//              the defaults (track checks, robust estimator); beside it the
+//              tracker without its checks and the mean estimator (before
+//              them), and the checks with the mean
 //   naive      goodFeaturesToTrack + calcOpticalFlowPyrLK, detecting every
 //              frame with fresh buffers
 // ms/frame are medians of repeats; minor page faults per frame from getrusage,
@@ -94,10 +97,24 @@ std::vector<cv::Mat> decode_gray(const std::string &file) {
   return frames;
 }
 
-Sample run_ours(const std::vector<cv::Mat> &frames, cv::Rect roi = cv::Rect()) {
+// The tracker's rejection of tracks (LK error, forward-backward) and its
+// shot-cut detector off: the tracker as it was before them.
+haptic::TrackerParams without_checks() {
+  haptic::TrackerParams p;
+  p.max_error = 0;
+  p.fb_threshold_px = 0;
+  p.cut_histogram_distance = 0;
+  p.cut_lost_fraction = 0;
+  return p;
+}
+
+Sample run_ours(const std::vector<cv::Mat> &frames, cv::Rect roi = cv::Rect(),
+                const haptic::TrackerParams &params = haptic::TrackerParams(),
+                haptic::VelocityEstimator estimator = haptic::FlowVelocitySettings().estimator) {
   haptic::FeatureTracker tracker;
   haptic::FlowVelocity fv;
-  haptic::TrackerParams params;
+  haptic::FlowVelocitySettings fs;
+  fs.estimator = estimator;
   std::vector<haptic::MotionSample> samples;
   samples.reserve(1024);
   const cv::Rect full = roi.empty() ? cv::Rect(0, 0, frames[0].cols, frames[0].rows) : roi;
@@ -107,8 +124,7 @@ Sample run_ours(const std::vector<cv::Mat> &frames, cv::Rect roi = cv::Rect()) {
     samples.clear();
     for (const auto &t : tracks)
       if (t.status == haptic::TrackStatus::Tracked) samples.push_back({t.prev_px, t.cur_px});
-    sink +=
-        fv.estimate(samples, 33'333'333, 0.25, haptic::VelocityEstimator::Mean).velocity_px_s[0];
+    sink += fv.estimate(samples, 33'333'333, fs).velocity_px_s[0];
   };
   // The first two frames size the buffers (two pyramids: previous and
   // current), as a pipeline's first frames do.
@@ -181,7 +197,7 @@ int main(int argc, char **argv) {
     const std::string src = "filesrc location=" + file + " ! decodebin ! ";
     const std::string src2 = "filesrc location=" + file2 + " ! decodebin ! ";
     const std::string chain_tail = "featuretrack ! flowvelocity ! fakesink sync=false";
-    std::vector<Sample> dec, chain, dec2, chain2, ours, naive;
+    std::vector<Sample> dec, chain, dec2, chain2, ours, naive, before, checks_mean;
     const std::vector<cv::Mat> gray = decode_gray(file);
     for (int r = 0; r < repeats; ++r) {
       dec.push_back(run_pipeline(src + "fakesink sync=false"));
@@ -191,10 +207,15 @@ int main(int argc, char **argv) {
       cv::setNumThreads(1);
       ours.push_back(run_ours(gray));
       naive.push_back(run_naive(gray));
+      before.push_back(
+          run_ours(gray, cv::Rect(), without_checks(), haptic::VelocityEstimator::Mean));
+      checks_mean.push_back(
+          run_ours(gray, cv::Rect(), haptic::TrackerParams(), haptic::VelocityEstimator::Mean));
       cv::setNumThreads(-1);
     }
     const Sample d = median(dec), c = median(chain), o = median(ours), nv = median(naive);
-    const Sample ds = median(dec2), cs = median(chain2);
+    const Sample ds = median(dec2), cs = median(chain2), b = median(before),
+                 cm = median(checks_mean);
     std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "decode only (pipeline)", d.ms_per_frame,
                 d.faults_per_frame, "1.00");
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "decode + featuretrack ! flowvelocity",
@@ -207,6 +228,10 @@ int main(int argc, char **argv) {
                 cs.ms_per_frame, cs.faults_per_frame, cs.ms_per_frame / ds.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "tracker+velocity, 1 thread (src/)",
                 o.ms_per_frame, o.faults_per_frame, "1.00");
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "  no track checks, mean (before)",
+                b.ms_per_frame, b.faults_per_frame, b.ms_per_frame / o.ms_per_frame);
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "  track checks, mean", cm.ms_per_frame,
+                cm.faults_per_frame, cm.ms_per_frame / o.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "naive GFTT+LK every frame, 1 thread",
                 nv.ms_per_frame, nv.faults_per_frame, nv.ms_per_frame / o.ms_per_frame);
   }

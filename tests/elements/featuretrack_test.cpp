@@ -436,3 +436,60 @@ TEST(FeatureTrack, DebugLevelSixHasALineForEveryFrame) {
   EXPECT_GE(g_frame_lines, kFrames);
   EXPECT_GE(g_state_lines, 1) << "start, caps and detection are said at DEBUG";
 }
+
+// The track checks and the cut detector as properties, defaults from
+// haptic::TrackerParams; a cut between two shots sets the cut flag on that
+// frame's tracks meta (every old track lost, none followed), and with
+// cut-threshold=0 cut-lost-fraction=0 the same stream has no cut.
+TEST(FeatureTrack, ShotCutIsFlaggedOnTheTracksMeta) {
+  GstElement *e = gst_element_factory_make("featuretrack", nullptr);
+  ASSERT_NE(e, nullptr);
+  gdouble min_eigen = 0, max_error = 0, fb = 0, cut = 0, lost = 0;
+  g_object_get(e, "min-eigen", &min_eigen, "max-error", &max_error, "fb-threshold", &fb,
+               "cut-threshold", &cut, "cut-lost-fraction", &lost, nullptr);
+  EXPECT_DOUBLE_EQ(min_eigen, 1e-4);
+  EXPECT_DOUBLE_EQ(max_error, 40.0);
+  EXPECT_DOUBLE_EQ(fb, 1.0);
+  EXPECT_DOUBLE_EQ(cut, 0.08);
+  EXPECT_DOUBLE_EQ(lost, 0.8);
+  gst_object_unref(e);
+
+  const synth::SceneRenderer a(synth::default_scene(synth::SceneKind::Pan, 320, 240));
+  synth::SceneParams bp = synth::default_objects_scene(320, 240);
+  bp.seed = 9;
+  const synth::SceneRenderer b(bp);
+  for (const char *launch : {"featuretrack", "featuretrack cut-threshold=0 cut-lost-fraction=0"}) {
+    SCOPED_TRACE(launch);
+    const bool detects = std::string(launch) == "featuretrack";
+    GstHarness *hh = harness(launch, GST_VIDEO_FORMAT_GRAY8, 320, 240);
+    for (int i = 0; i < 8; ++i) {
+      cv::Mat gray;
+      if (i < 5) {
+        a.render_gray(i, gray);
+      } else {
+        b.render_gray(i - 5, gray);
+        gray.convertTo(gray, CV_8UC1, 0.6, 10);
+      }
+      ASSERT_EQ(
+          gst_harness_push(hh, buffer_from_gray(gray, GST_VIDEO_FORMAT_GRAY8, i * kFrame, kFrame)),
+          GST_FLOW_OK);
+      GstBuffer *out = gst_harness_pull(hh);
+      const GstHapticTracksMeta *m = gst_buffer_get_haptic_tracks_meta(out);
+      ASSERT_NE(m, nullptr);
+      const bool flagged = (m->flags & GST_HAPTIC_TRACKS_FLAG_CUT) != 0;
+      EXPECT_EQ(flagged, detects && i == 5) << "frame " << i;
+      if (flagged) {
+        guint lost_tracks = 0, fresh = 0;
+        for (guint k = 0; k < m->n_tracks; ++k) {
+          EXPECT_NE(m->tracks[k].status, GST_HAPTIC_TRACK_TRACKED);
+          lost_tracks += m->tracks[k].status == GST_HAPTIC_TRACK_LOST;
+          fresh += m->tracks[k].status == GST_HAPTIC_TRACK_NEW;
+        }
+        EXPECT_GT(lost_tracks, 50u);
+        EXPECT_GT(fresh, 20u);
+      }
+      gst_buffer_unref(out);
+    }
+    gst_harness_teardown(hh);
+  }
+}

@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "harness_util.h"
@@ -207,6 +208,24 @@ TEST_P(MutableProperties, ChangingEachInPlayingKeepsTheStreamGoingToEos) {
   g_free(specs);
   gst_object_unref(probe);
   EXPECT_GT(tried, 0) << element << " has no property changeable in PLAYING";
+}
+
+// The properties of the track checks, shot cuts and the robust estimator
+// are among those tried above: they say "changeable in PLAYING".
+TEST(MutablePropertiesList, TrackChecksCutsAndRobustEstimatorAreMutable) {
+  const std::vector<std::pair<const char *, const char *>> props = {
+      {"featuretrack", "min-eigen"},         {"featuretrack", "max-error"},
+      {"featuretrack", "fb-threshold"},      {"featuretrack", "cut-threshold"},
+      {"featuretrack", "cut-lost-fraction"}, {"flowvelocity", "estimator"},
+      {"flowvelocity", "inlier-threshold"},  {"flowvelocity", "confident-inliers"}};
+  for (const auto &[factory, name] : props) {
+    GstElement *e = gst_element_factory_make(factory, nullptr);
+    ASSERT_NE(e, nullptr) << factory;
+    GParamSpec *ps = g_object_class_find_property(G_OBJECT_GET_CLASS(e), name);
+    ASSERT_NE(ps, nullptr) << factory << " " << name;
+    EXPECT_TRUE(ps->flags & GST_PARAM_MUTABLE_PLAYING) << factory << " " << name;
+    gst_object_unref(e);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Plugin, MutableProperties,

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
+#include <vector>
 
 #include "harness_util.h"
 #include "stability_util.h"
@@ -530,6 +531,65 @@ TEST(Video, OneFrameCut) {
       EXPECT_TRUE(force_near(out, expected_force({-60, -100}), 0.05)) << "frame " << k;
     }
     gst_buffer_unref(out);
+  }
+}
+
+// A hard cut between two different generated shots (a pan, then the
+// moving-objects scene under other light): the cut is flagged on the tracks
+// meta, nothing is felt on its frame, no frame around it jumps above 1.25×
+// the largest of the five before it plus 0.1 N, and roi-mode=lock says it
+// lost its object at the cut.
+TEST(Video, HardCutGivesNoForceSpikeAndLockLosesItsObject) {
+  const synth::SceneRenderer a = pan_scene(320, 240, {120, -40}, 1);
+  synth::SceneParams bp = synth::default_objects_scene(320, 240);
+  bp.seed = 5;
+  const synth::SceneRenderer b(bp);
+  auto frame = [&](int i, int cut_at) {
+    cv::Mat gray;
+    if (i < cut_at) {
+      a.render_gray(i, gray);
+    } else {
+      b.render_gray(i - cut_at, gray);
+      gray.convertTo(gray, CV_8UC1, 0.6, 10);  // another shot, another light
+    }
+    return gray;
+  };
+  constexpr int kCut = 15, kEnd = 30;
+  for (const char *props : {"", "roi-mode=lock roi-size=0.4"}) {
+    SCOPED_TRACE(props);
+    Chain c(std::string("featuretrack ") + props +
+                " ! flowvelocity ! gaincontrol fmax=2 reference-height=0",
+            caps_string(GST_VIDEO_FORMAT_GRAY8, 320, 240));
+    std::vector<double> felt;
+    for (int i = 0; i < kEnd; ++i) {
+      GstBuffer *out =
+          c.push(buffer_from_gray(frame(i, kCut), GST_VIDEO_FORMAT_GRAY8, i * kFrame, kFrame));
+      ASSERT_NE(out, nullptr);
+      expect_sane_metas(out, kFmaxN, 10, "hard cut");
+      const GstHapticTracksMeta *t = gst_buffer_get_haptic_tracks_meta(out);
+      ASSERT_NE(t, nullptr);
+      EXPECT_EQ((t->flags & GST_HAPTIC_TRACKS_FLAG_CUT) != 0, i == kCut) << "frame " << i;
+      felt.push_back(cv::norm(force_of(out)));
+      if (i == kCut) {
+        for (guint k = 0; k < t->n_tracks; ++k)
+          EXPECT_NE(t->tracks[k].status, GST_HAPTIC_TRACK_TRACKED);
+        EXPECT_EQ(felt.back(), 0.0) << "nothing felt across the cut";
+      }
+      gst_buffer_unref(out);
+    }
+    EXPECT_GT(felt[kCut - 1], 0.5) << "the pan was felt before the cut";
+    for (int i = 5; i < kEnd; ++i) {
+      const double before = *std::max_element(felt.begin() + i - 5, felt.begin() + i);
+      EXPECT_LE(felt[i], 1.25 * before + 0.1) << "frame " << i << " (cut at " << kCut << ")";
+    }
+    std::string texts;
+    const int warnings = c.warnings(&texts);
+    if (std::string(props).find("lock") != std::string::npos) {
+      EXPECT_GE(warnings, 1);
+      EXPECT_NE(texts.find("shot cut"), std::string::npos) << texts;
+    } else {
+      EXPECT_EQ(texts.find("shot cut"), std::string::npos) << texts;
+    }
   }
 }
 

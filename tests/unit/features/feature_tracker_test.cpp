@@ -249,3 +249,163 @@ TEST(FeatureTracker, ChangingWindowOrLevelsMidStreamRestartsCleanly) {
     }
   }
 }
+
+namespace {
+
+// A blurred random texture, px values 0..255: corners everywhere.
+cv::Mat texture(cv::Size size, uint64_t seed) {
+  cv::Mat t(size, CV_8UC1);
+  cv::RNG rng(seed);
+  rng.fill(t, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(t, t, cv::Size(0, 0), 1.5);
+  cv::normalize(t, t, 0, 255, cv::NORM_MINMAX);
+  return t;
+}
+
+cv::Mat shifted(const cv::Mat &img, double dx, double dy) {
+  cv::Mat out;
+  const cv::Matx23d m(1, 0, dx, 0, 1, dy);
+  cv::warpAffine(img, out, m, img.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  return out;
+}
+
+TrackerParams no_checks() {
+  TrackerParams p;
+  p.max_error = 0;
+  p.fb_threshold_px = 0;
+  p.cut_histogram_distance = 0;
+  p.cut_lost_fraction = 0;
+  return p;
+}
+
+}  // namespace
+
+// Frame 2 is frame 1 moved 3 px right, except a square where something else
+// appeared (a new texture): LK converges somewhere for the tracks there,
+// but tracking back does not return them home. The forward-backward check
+// reports them lost; the rest are followed with the true motion.
+TEST(FeatureTracker, ForwardBackwardRejectsTracksThatCannotBeFollowed) {
+  const cv::Size size(320, 240);
+  const cv::Mat a = texture(size, 1);
+  cv::Mat b = shifted(a, 3, 0);
+  const cv::Rect occluder(100, 60, 120, 120);
+  texture(occluder.size(), 99).copyTo(b(occluder));
+  const cv::Rect inner(occluder.x + 12, occluder.y + 12, occluder.width - 24, occluder.height - 24);
+  auto run = [&](const TrackerParams &p, int *tracked_inside, int *lost_inside,
+                 FeatureTracker &tr) {
+    tr.process(a, cv::Rect(0, 0, size.width, size.height), p);
+    const auto &tracks = tr.process(b, cv::Rect(0, 0, size.width, size.height), p);
+    *tracked_inside = *lost_inside = 0;
+    for (const Track &t : tracks) {
+      const bool in = inner.contains(cv::Point(cvRound(t.prev_px.x), cvRound(t.prev_px.y)));
+      if (t.status == TrackStatus::Tracked && in) ++*tracked_inside;
+      if (t.status == TrackStatus::Lost && in) ++*lost_inside;
+      // Away from the occluder by more than an LK window: the true motion.
+      const cv::Rect near(occluder.x - 24, occluder.y - 24, occluder.width + 48,
+                          occluder.height + 48);
+      if (t.status == TrackStatus::Tracked &&
+          !near.contains(cv::Point(cvRound(t.prev_px.x), cvRound(t.prev_px.y)))) {
+        EXPECT_NEAR(t.cur_px.x - t.prev_px.x, 3.0, 0.3) << t.prev_px;
+        EXPECT_NEAR(t.cur_px.y - t.prev_px.y, 0.0, 0.3) << t.prev_px;
+      }
+    }
+  };
+  TrackerParams fb_only = no_checks();
+  fb_only.fb_threshold_px = 1.0;
+  FeatureTracker with, without;
+  int tracked_with = 0, lost_with = 0, tracked_without = 0, lost_without = 0;
+  run(no_checks(), &tracked_without, &lost_without, without);
+  run(fb_only, &tracked_with, &lost_with, with);
+  std::printf(
+      "inside the occluder: without the check %d tracked, %d lost; with it %d, %d (%d by "
+      "forward-backward)\n",
+      tracked_without, lost_without, tracked_with, lost_with, with.rejected_fb());
+  EXPECT_GT(tracked_without, 5) << "LK alone claims to follow them";
+  EXPECT_LE(tracked_with, tracked_without / 3) << "most of them are lost";
+  EXPECT_GE(with.rejected_fb(), tracked_without - tracked_with);
+  EXPECT_FALSE(with.cut_last_frame());
+}
+
+// LK's own error (mean |ΔI| over the window) above max-error: lost. A
+// frame whose contrast halves keeps every track at fb but raises the
+// error past a tight limit.
+TEST(FeatureTracker, LkErrorAboveTheLimitIsLost) {
+  const cv::Size size(320, 240);
+  const cv::Mat a = texture(size, 5);
+  cv::Mat b;
+  shifted(a, 2, 1).convertTo(b, CV_8UC1, 0.5, 100);
+  TrackerParams p = no_checks();
+  FeatureTracker loose, tight;
+  loose.process(a, cv::Rect(0, 0, 320, 240), p);
+  size_t followed = 0;
+  for (const Track &t : loose.process(b, cv::Rect(0, 0, 320, 240), p))
+    followed += t.status == TrackStatus::Tracked;
+  p.max_error = 5.0;
+  tight.process(a, cv::Rect(0, 0, 320, 240), p);
+  size_t followed_tight = 0;
+  for (const Track &t : tight.process(b, cv::Rect(0, 0, 320, 240), p))
+    followed_tight += t.status == TrackStatus::Tracked;
+  EXPECT_GT(followed, 20u);
+  EXPECT_LT(followed_tight, followed / 2);
+  EXPECT_EQ(static_cast<size_t>(tight.rejected_error()), followed - followed_tight);
+}
+
+// Two different generated scenes back to back: a cut by the luma
+// histogram. No track crosses it, the old ones are reported lost, the new
+// shot is detected; along a pan no frame is a cut.
+TEST(FeatureTracker, ShotCutByHistogramEndsEveryTrack) {
+  synth::SceneParams sp = synth::default_scene(synth::SceneKind::Pan, 320, 240);
+  synth::SceneParams sq = synth::default_scene(synth::SceneKind::Rotate, 320, 240);
+  sq.seed = sp.seed + 11;
+  const synth::SceneRenderer pan(sp), other(sq);
+  FeatureTracker tr;
+  const TrackerParams p;
+  cv::Mat f;
+  size_t live = 0;
+  for (int i = 0; i < 20; ++i) {
+    pan.render_gray(i, f);
+    const auto &tracks = tr.process(f, cv::Rect(0, 0, 320, 240), p);
+    EXPECT_FALSE(tr.cut_last_frame())
+        << "frame " << i << ", distance " << tr.last_histogram_distance();
+    live = 0;
+    for (const Track &t : tracks) live += t.status != TrackStatus::Lost;
+  }
+  // The other shot is lit otherwise (a dim interior after a street).
+  auto other_shot = [&](int i) {
+    other.render_gray(i, f);
+    f.convertTo(f, CV_8UC1, 0.5, 20);
+  };
+  other_shot(0);
+  const auto &tracks = tr.process(f, cv::Rect(0, 0, 320, 240), p);
+  EXPECT_TRUE(tr.cut_last_frame()) << "distance " << tr.last_histogram_distance();
+  size_t lost = 0, fresh = 0;
+  for (const Track &t : tracks) {
+    EXPECT_NE(t.status, TrackStatus::Tracked);
+    lost += t.status == TrackStatus::Lost;
+    fresh += t.status == TrackStatus::New;
+  }
+  EXPECT_EQ(lost, live);
+  EXPECT_GT(fresh, 20u);
+  EXPECT_TRUE(tr.detected_last_frame());
+  other_shot(1);
+  tr.process(f, cv::Rect(0, 0, 320, 240), p);
+  EXPECT_FALSE(tr.cut_last_frame());
+}
+
+// The same histogram (the frame turned upside down) but nothing can be
+// followed: a cut by the tracks lost at once; with that test off, none.
+TEST(FeatureTracker, ShotCutByTracksLostAtOnce) {
+  const cv::Mat a = texture(cv::Size(320, 240), 7);
+  cv::Mat b;
+  cv::flip(a, b, -1);
+  TrackerParams p;
+  p.cut_histogram_distance = 0;
+  FeatureTracker tr, off;
+  tr.process(a, cv::Rect(0, 0, 320, 240), p);
+  tr.process(b, cv::Rect(0, 0, 320, 240), p);
+  EXPECT_TRUE(tr.cut_last_frame());
+  p.cut_lost_fraction = 0;
+  off.process(a, cv::Rect(0, 0, 320, 240), p);
+  off.process(b, cv::Rect(0, 0, 320, 240), p);
+  EXPECT_FALSE(off.cut_last_frame());
+}

@@ -52,7 +52,7 @@ TEST(SteadyState, NoFrameSizedAllocationNoPageFaults) {
     samples.clear();
     for (const auto &t : tracks)
       if (t.status == haptic::TrackStatus::Tracked) samples.push_back({t.prev_px, t.cur_px});
-    const auto r = fv.estimate(samples, 33'333'333, 0.25, haptic::VelocityEstimator::Median);
+    const auto r = fv.estimate(samples, 33'333'333, haptic::FlowVelocitySettings{});  // robust
     return gain.force({r.velocity_px_s[0], r.velocity_px_s[1], 0}, {});
   };
   for (int i = 0; i < 5; ++i) step(i);  // warm-up: buffers grow to size

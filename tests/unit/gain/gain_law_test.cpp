@@ -193,3 +193,41 @@ TEST(ImageMotionToLaw, LinearLawIsScaleFreeInSizeAndDirection) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], b[i], 1e-12);
   }
 }
+
+// Confidence scales the felt force (gain_law.h): the arctan law's force
+// times c, direction kept; c = 0 or NaN gives nothing; out of range clamps.
+TEST(GainController, ConfidenceScalesTheArctanForce) {
+  GainController g;
+  GainSettings s;
+  const cv::Vec3d v(1500, -800, 0);
+  const cv::Vec3d full = g.force(v, s);
+  const cv::Vec3d part = g.force(v, s, 0.25);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(part[i], 0.25 * full[i], 1e-12);
+  EXPECT_GT(cv::norm(full), 0.9 * s.fmax_n) << "the law alone nearly saturates";
+  EXPECT_LT(cv::norm(part), 0.3 * s.fmax_n);
+  EXPECT_EQ(cv::norm(g.force(v, s, 0.0)), 0.0);
+  EXPECT_EQ(cv::norm(g.force(v, s, std::numeric_limits<double>::quiet_NaN())), 0.0);
+  EXPECT_EQ(g.force(v, s, 7.0), full);
+  EXPECT_EQ(cv::norm(g.force(v, s, -1.0)), 0.0);
+}
+
+// The linear law's running maximum sees c·|V|: an untrusted spike neither
+// drives the device hard nor mutes the trusted motion after it.
+TEST(GainController, ConfidenceKeepsUntrustedSpeedsOutOfVmax) {
+  GainSettings s;
+  s.law = GainLaw::Linear;
+  s.fmax_n = 1.0;
+  GainController g;
+  EXPECT_NEAR(g.force({100, 0, 0}, s)[0], 1.0, 1e-12);         // Vmax(T) = 100
+  EXPECT_NEAR(g.force({2000, 0, 0}, s, 0.04)[0], 0.8, 1e-12);  // c|V| = 80 < 100
+  EXPECT_DOUBLE_EQ(g.vmax(), 100.0);
+  EXPECT_NEAR(g.force({50, 0, 0}, s)[0], 0.5, 1e-12) << "not muted by the spike";
+  // A trusted faster motion still raises it; |F| ≤ Fmax at any confidence.
+  EXPECT_NEAR(g.force({400, 0, 0}, s, 0.5)[0], 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(g.vmax(), 200.0);
+  EXPECT_LE(cv::norm(g.force({1e6, 0, 0}, s, 1.0)), 1.0 + 1e-12);
+  // Torque likewise.
+  const cv::Vec3d t = g.torque({0, 0, 100}, GainSettings{}, 0.5);
+  const cv::Vec3d t1 = GainController().torque({0, 0, 100}, GainSettings{});
+  EXPECT_NEAR(t[2], 0.5 * t1[2], 1e-12);
+}

@@ -232,3 +232,25 @@ TEST(RegionSelector, EventsFromOtherThreadsWhileStreaming) {
   }
   events.join();
 }
+
+// A shot cut: the locked object belonged to the old shot. Lost at once,
+// even with tracks followed inside the region; the region stays; other
+// modes have nothing to lose.
+TEST(RegionSelector, LockIsLostAtAShotCut) {
+  Selector s(RegionMode::Lock);
+  const cv::Rect picked = s.region_for_frame(kImage).roi_px;
+  const cv::Point2f inside(picked.x + picked.width / 2.0f, picked.y + picked.height / 2.0f);
+  EXPECT_FALSE(s.follow(moved({inside}, 2, 0)));
+  EXPECT_EQ(s.lock_state(), LockState::Following);
+  const cv::Rect before = s.region_for_frame(kImage).roi_px;
+  EXPECT_TRUE(s.follow(moved({inside}, 2, 0), true)) << "lost on the cut";
+  EXPECT_EQ(s.lock_state(), LockState::Lost);
+  EXPECT_FALSE(s.follow({}, true)) << "said once";
+  EXPECT_EQ(s.region_for_frame(kImage).roi_px, before) << "the region stays where it was";
+  s.request_lock();
+  EXPECT_TRUE(s.region_for_frame(kImage).picked) << "and can be picked again";
+
+  Selector fixed(RegionMode::Fixed);
+  fixed.region_for_frame(kImage);
+  EXPECT_FALSE(fixed.follow({}, true));
+}
