@@ -5,7 +5,8 @@
 //   ours       FeatureTracker + FlowVelocity on the decoded frames, 1 thread,
 //              the defaults (track checks, robust estimator); beside it the
 //              tracker without its checks and the mean estimator (before
-//              them), and the checks with the mean
+//              them), the checks with the mean, and method=dis (dense
+//              inverse search read at the features) with the robust estimator
 //   naive      goodFeaturesToTrack + calcOpticalFlowPyrLK, detecting every
 //              frame with fresh buffers
 // ms/frame are medians of repeats; minor page faults per frame from getrusage,
@@ -197,7 +198,7 @@ int main(int argc, char **argv) {
     const std::string src = "filesrc location=" + file + " ! decodebin ! ";
     const std::string src2 = "filesrc location=" + file2 + " ! decodebin ! ";
     const std::string chain_tail = "featuretrack ! flowvelocity ! fakesink sync=false";
-    std::vector<Sample> dec, chain, dec2, chain2, ours, naive, before, checks_mean;
+    std::vector<Sample> dec, chain, dec2, chain2, ours, naive, before, checks_mean, dis;
     const std::vector<cv::Mat> gray = decode_gray(file);
     for (int r = 0; r < repeats; ++r) {
       dec.push_back(run_pipeline(src + "fakesink sync=false"));
@@ -211,11 +212,14 @@ int main(int argc, char **argv) {
           run_ours(gray, cv::Rect(), without_checks(), haptic::VelocityEstimator::Mean));
       checks_mean.push_back(
           run_ours(gray, cv::Rect(), haptic::TrackerParams(), haptic::VelocityEstimator::Mean));
+      haptic::TrackerParams dis_params;
+      dis_params.method = haptic::TrackMethod::Dis;
+      dis.push_back(run_ours(gray, cv::Rect(), dis_params));
       cv::setNumThreads(-1);
     }
     const Sample d = median(dec), c = median(chain), o = median(ours), nv = median(naive);
     const Sample ds = median(dec2), cs = median(chain2), b = median(before),
-                 cm = median(checks_mean);
+                 cm = median(checks_mean), di = median(dis);
     std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "decode only (pipeline)", d.ms_per_frame,
                 d.faults_per_frame, "1.00");
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "decode + featuretrack ! flowvelocity",
@@ -232,6 +236,8 @@ int main(int argc, char **argv) {
                 b.ms_per_frame, b.faults_per_frame, b.ms_per_frame / o.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "  track checks, mean", cm.ms_per_frame,
                 cm.faults_per_frame, cm.ms_per_frame / o.ms_per_frame);
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "  method=dis, robust", di.ms_per_frame,
+                di.faults_per_frame, di.ms_per_frame / o.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "naive GFTT+LK every frame, 1 thread",
                 nv.ms_per_frame, nv.faults_per_frame, nv.ms_per_frame / o.ms_per_frame);
   }

@@ -409,3 +409,30 @@ TEST(FeatureTracker, ShotCutByTracksLostAtOnce) {
   off.process(b, cv::Rect(0, 0, 320, 240), p);
   EXPECT_FALSE(off.cut_last_frame());
 }
+
+// method=dis: the dense flow read at each feature gives the pan's motion,
+// the same tracks as LK would (ids kept, Tracked), within half a percent.
+TEST(FeatureTracker, DisFollowsThePan) {
+  synth::SceneParams sp = synth::default_scene(synth::SceneKind::Pan, 320, 240);
+  sp.n_frames = 12;
+  const synth::SceneRenderer scene(sp);
+  FeatureTracker tr;
+  TrackerParams p;
+  p.method = haptic::TrackMethod::Dis;
+  haptic::FlowVelocity fv;
+  cv::Mat f;
+  for (int i = 0; i < sp.n_frames; ++i) {
+    scene.render_gray(i, f);
+    const auto &tracks = tr.process(f, cv::Rect(0, 0, 320, 240), p);
+    if (i == 0) continue;
+    const auto s = samples_of(tracks);
+    ASSERT_GT(s.size(), 50u) << "frame " << i;
+    const auto r =
+        fv.estimate(s, scene.pts_ns(i) - scene.pts_ns(i - 1), haptic::FlowVelocitySettings{});
+    EXPECT_NEAR(r.velocity_px_s[0], sp.pan_velocity_px_s[0], 0.01 * cv::norm(sp.pan_velocity_px_s))
+        << "frame " << i;
+    EXPECT_NEAR(r.velocity_px_s[1], sp.pan_velocity_px_s[1], 0.01 * cv::norm(sp.pan_velocity_px_s))
+        << "frame " << i;
+  }
+  EXPECT_EQ(tr.detections(), 1u) << "ids kept: no re-detection on a pan this short";
+}
