@@ -198,10 +198,14 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
                                                 p.max_iterations, p.epsilon_px),
                                cv::OPTFLOW_USE_INITIAL_FLOW, p.min_eigen > 0 ? p.min_eigen : 0.0);
     // Forward-backward: from where each track landed back into the
-    // previous frame, starting at where it came from.
+    // previous frame, with no guess of where it came from (the guess is
+    // "no motion", as forward), so a track that only found its way by the
+    // guess does not pass.
     const bool fb = checks && !dis && p.fb_threshold_px > 0 && !live_.empty();
     if (fb) {
-      back_pts_.assign(prev_pts_.begin(), prev_pts_.end());
+      back_pts_.clear();
+      for (const cv::Point2f &q : next_pts_)
+        back_pts_.emplace_back(q.x + cur_crop.x - prev_crop_.x, q.y + cur_crop.y - prev_crop_.y);
       cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, back_err_,
                                cv::Size(win, win), levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
