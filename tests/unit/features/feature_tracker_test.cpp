@@ -271,6 +271,7 @@ cv::Mat shifted(const cv::Mat &img, double dx, double dy) {
 
 TrackerParams no_checks() {
   TrackerParams p;
+  p.win_size_px = 21;  // the margins these tests keep from edges are one 21 px window
   p.max_error = 0;
   p.fb_threshold_px = 0;
   p.cut_histogram_distance = 0;
