@@ -504,6 +504,12 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
   fi
   echo "$default_note"
   echo
+  echo "Why 11 (measured 2026-12-16, full report, and the issue's own quick grid before it): two to three"
+  echo "times less time per frame in every run; as accurate or better on the photographs (median and"
+  echo "p95) and on the objects scene; the same false force on the real clips. w21 keeps the pooled"
+  echo "generated median by a few hundredths of a percent (the pan variants, far below what is felt)."
+  echo "When the tables above say otherwise on a new run, the default should be measured again."
+  echo
   echo "CSV beside this file: motion_configs.csv, motion_scenes.csv, motion_summary.csv, pose.csv,"
   echo "chain.csv, servo.csv (spidar.txt raw), gain_curves.csv, gain_points.csv; with real footage"
   echo "motion_texture.csv, motion_texture_scenes.csv, real_clips.csv, real_cuts.csv, real_forces.csv,"
