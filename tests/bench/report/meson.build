@@ -4,8 +4,8 @@
 # the pose section reads photographs to texture its box (cv::imread)
 opencv_imgcodecs_dep = meson.get_compiler('cpp').find_library('opencv_imgcodecs')
 bench_report = executable('bench-report',
-  'main.cpp', 'motion.cpp', 'pose.cpp', 'chain.cpp', 'gain.cpp',
-  dependencies : [gst_dep, gstcheck_dep, hapticmeta_dep, haptic_features_dep, haptic_motion_dep, haptic_gain_dep, haptic_synth_dep,
+  'main.cpp', 'motion.cpp', 'pose.cpp', 'chain.cpp', 'gain.cpp', 'real.cpp',
+  dependencies : [gst_dep, gstcheck_dep, gstapp_dep, gstvideo_dep, hapticmeta_dep, haptic_features_dep, haptic_motion_dep, haptic_gain_dep, haptic_synth_dep,
                   haptic_pose_dep, opencv_imgcodecs_dep])
 
 # The quick report end to end (needs gnuplot: pipelines/setup.sh --tests).
