@@ -60,7 +60,9 @@ Force pull_force(GstBuffer *out, double fmax) {
 
 // flowvelocity ! gaincontrol with the given gaincontrol properties.
 std::string law_chain(const std::string &gain_props) {
-  return "flowvelocity min-displacement=0 ! gaincontrol " + gain_props;
+  // estimator=mean: one track is a velocity here (the robust default gives
+  // one track no confidence; flowvelocity_test has its own tests).
+  return "flowvelocity min-displacement=0 estimator=mean ! gaincontrol " + gain_props;
 }
 
 const std::string kCaps = caps_string(GST_VIDEO_FORMAT_GRAY8, 4, 4);
