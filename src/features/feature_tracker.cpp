@@ -8,6 +8,9 @@ namespace haptic {
 
 namespace {
 
+// The forward-backward pass's largest LK window (px, odd).
+constexpr int kFbWindowPx = 11;
+
 bool inside(const cv::Rect &r, const cv::Point2f &p) {
   return p.x >= r.x && p.y >= r.y && p.x < r.x + r.width && p.y < r.y + r.height;
 }
@@ -206,8 +209,11 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
       back_pts_.clear();
       for (const cv::Point2f &q : next_pts_)
         back_pts_.emplace_back(q.x + cur_crop.x - prev_crop_.x, q.y + cur_crop.y - prev_crop_.y);
+      // A window of at most kFbWindowPx: the check asks only whether the
+      // track comes home, and LK's cost grows with the window's area.
+      const int fb_win = std::min(win, kFbWindowPx);
       cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, back_err_,
-                               cv::Size(win, win), levels,
+                               cv::Size(fb_win, fb_win), levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                                 p.max_iterations, p.epsilon_px),
                                cv::OPTFLOW_USE_INITIAL_FLOW, p.min_eigen > 0 ? p.min_eigen : 0.0);
