@@ -12,6 +12,7 @@ pkgs=(g++ meson ninja-build pkg-config
       libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev
       gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-tools
       libopencv-core-dev libopencv-imgproc-dev libopencv-video-dev libopencv-calib3d-dev
+      libopencv-imgcodecs-dev
       libusb-1.0-0-dev nlohmann-json3-dev libyaml-dev libgtest-dev umockdev libumockdev-dev)
 if [[ ${1:-} == --tests ]]; then
   pkgs+=(python3 clang libclang-rt-14-dev gnuplot-nox)
