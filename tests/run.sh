@@ -46,8 +46,13 @@ meson test -C "$builddir" --print-errorlogs --num-processes 2 "${extra[@]}" "$@"
 python3 - "$root/$builddir/meson-logs/testlog.json" <<'PY'
 import json, sys
 passed = failed = skipped = 0
-for line in open(sys.argv[1]):
-    r = json.loads(line)["result"]
+for line in open(sys.argv[1], errors="replace"):
+    if not line.strip(): continue
+    try:
+        r = json.loads(line)["result"]
+    except (ValueError, KeyError):  # a line cut short (a run stopped mid-write)
+        print("unreadable test log line: " + line[:80].rstrip(), file=sys.stderr)
+        r = "ERROR"
     if r in ("OK", "EXPECTEDFAIL"): passed += 1
     elif r == "SKIP": skipped += 1
     else: failed += 1
