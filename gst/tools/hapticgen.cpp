@@ -5,6 +5,7 @@
 //   hapticgen --scene objects --size 1280x720 --frames 150 -o objects.webm
 //   hapticgen --scene cube -o cube.webm --truth cube.csv --model cube.yml
 //   hapticgen --scene pan --texture photo.jpg --noise 2 --shutter 0.5 -o real.webm
+//   hapticgen --scene box --texture a.jpg,b.jpg -o box.webm --truth box.csv --model box.yml
 //
 // Pipeline: appsrc (BGR, PTS and duration on every buffer) ! videoconvert !
 // vp8enc (constant quality, near lossless so that corners survive) ! webmmux !
@@ -29,10 +30,12 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "synth/cube.h"
 #include "synth/scene.h"
 #include "synth/texture_warp.h"
+#include "synth/textured_box.h"
 #include "synth/truth_csv.h"
 
 namespace {
@@ -41,19 +44,25 @@ using haptic::synth::SceneKind;
 using haptic::synth::SceneParams;
 
 const char kUsage[] =
-    "usage: hapticgen --scene pan|objects|rotate|zoom|cube -o OUT.webm [options]\n"
+    "usage: hapticgen --scene pan|objects|rotate|zoom|cube|box -o OUT.webm [options]\n"
     "\n"
     "Writes a synthetic scene with exact ground truth as WebM (VP8).\n"
     "\n"
     "  --scene KIND         pan: the textured plane translates; objects: two textured\n"
     "                       objects move in opposite directions over a static background;\n"
     "                       rotate / zoom: the plane turns / scales about the centre;\n"
-    "                       cube: a textured cube turning and moving (6DOF)\n"
+    "                       cube: a textured cube turning and moving (6DOF);\n"
+    "                       box: a box textured with photographs (--texture) turning and\n"
+    "                       swaying like a hand-held object before a VGA webcam (6DOF)\n"
     "  -o, --output FILE    the video (required)\n"
     "  --truth FILE         ground truth CSV, one row per frame per object:\n"
     "                       frame,pts_ns,object,vx_px_s,vy_px_s,x_px,y_px,w_px,h_px[,...]\n"
-    "  --model FILE         cube only: model file (cv::FileStorage YAML) with\n"
-    "                       model_points, image_points, focal_length, principal_point\n"
+    "  --model FILE         cube and box: model file (cv::FileStorage YAML) with\n"
+    "                       model_points, image_points, focal_length, principal_point;\n"
+    "                       for the box made as a user makes one (src/pose/README.md):\n"
+    "                       --model-points corners of frame 0, spread over its faces\n"
+    "  --model-points N     box: at most N model points from frame 0, corners 8 px apart\n"
+    "                       (default 170; a small frame has fewer)\n"
     "  --size WxH           frame size in px (default 640x480)\n"
     "  --fps F              frames per second (default 30)\n"
     "  --frames N           number of frames (default 90)\n"
@@ -67,7 +76,9 @@ const char kUsage[] =
     "  --blur SIGMA         Gaussian blur, px (default 0)\n"
     "  --illumination S     brightness drift, grey levels per second (default 0)\n"
     "  --textureless        flat grey: nothing to track\n"
-    "  --texture IMAGE      pan / rotate / zoom: the plane is this photograph (any image\n"
+    "  --texture IMAGE      box: IMAGE[,IMAGE...] one per face, cycled (default: textures\n"
+    "                       made here);\n"
+    "                       pan / rotate / zoom: the plane is this photograph (any image\n"
     "                       GStreamer decodes: JPEG, PNG, ...), in grey, mirrored at its\n"
     "                       borders, scaled up when smaller than the frame; same motion\n"
     "                       and truth as the generated plane\n"
@@ -116,6 +127,7 @@ struct Options {
   bool textureless = false, quiet = false;
   long seed = 1;
   long cq_level = 4;
+  long model_points = 170;
 };
 
 Options parse_args(int argc, char **argv) {
@@ -175,6 +187,9 @@ Options parse_args(int argc, char **argv) {
       o.illumination = parse_double(a, value());
     } else if (a == "--texture") {
       o.texture = value();
+    } else if (a == "--model-points") {
+      o.model_points = parse_long(a, value());
+      if (o.model_points < 6 || o.model_points > 5000) die_usage("--model-points must be 6..5000");
     } else if (a == "--shutter") {
       o.shutter = parse_double(a, value());
       if (o.shutter < 0 || o.shutter > 1) die_usage("--shutter must be in [0, 1]");
@@ -197,20 +212,44 @@ Options parse_args(int argc, char **argv) {
   }
   if (o.scene.empty()) die_usage("--scene is required");
   if (o.output.empty()) die_usage("-o OUT.webm is required");
-  if (!o.texture.empty() && o.scene != "pan" && o.scene != "rotate" && o.scene != "zoom")
-    die_usage("--texture applies to pan, rotate and zoom scenes");
+  if (!o.texture.empty() && o.scene != "pan" && o.scene != "rotate" && o.scene != "zoom" &&
+      o.scene != "box")
+    die_usage("--texture applies to pan, rotate, zoom and box scenes");
   if (!o.texture.empty() && o.textureless)
     die_usage("--texture and --textureless exclude each other");
-  if (o.texture.empty() && (o.shutter > 0 || o.shot_noise > 0))
-    die_usage("--shutter and --shot-noise apply with --texture");
+  if ((o.texture.empty() || o.scene == "box") && (o.shutter > 0 || o.shot_noise > 0))
+    die_usage("--shutter and --shot-noise apply with --texture on pan, rotate and zoom");
   return o;
 }
 
 SceneParams scene_params(const Options &o) {
   SceneKind kind;
-  if (!haptic::synth::parse_scene_kind(o.scene, &kind))
-    die_usage("--scene must be pan, objects, rotate, zoom or cube, got '" + o.scene + "'");
-  if (!o.model.empty() && kind != SceneKind::Cube) die_usage("--model is only for --scene cube");
+  // The box is a 6DOF scene like the cube: the same truth columns, its own
+  // renderer (src/synth/textured_box.h).
+  const bool box = o.scene == "box";
+  if (box) {
+    kind = SceneKind::Cube;
+    if (o.velocity_px_s || o.rotation_rad_s || o.zoom_per_s || o.textureless || o.illumination != 0)
+      die_usage(
+          "--velocity, --rotation, --zoom, --illumination and --textureless do not apply "
+          "to the box");
+  } else if (!haptic::synth::parse_scene_kind(o.scene, &kind)) {
+    die_usage("--scene must be pan, objects, rotate, zoom, cube or box, got '" + o.scene + "'");
+  }
+  if (!o.model.empty() && kind != SceneKind::Cube)
+    die_usage("--model is only for --scene cube and box");
+  if (box) {
+    SceneParams p;
+    p.kind = kind;
+    p.width_px = o.width_px;
+    p.height_px = o.height_px;
+    p.fps = o.fps;
+    p.n_frames = static_cast<int>(o.frames);
+    p.noise_sigma = o.noise;
+    p.blur_sigma_px = o.blur;
+    p.seed = static_cast<uint32_t>(o.seed);
+    return p;
+  }
   SceneParams p = haptic::synth::default_scene(kind, o.width_px, o.height_px);
   p.fps = o.fps;
   p.n_frames = static_cast<int>(o.frames);
@@ -345,6 +384,50 @@ cv::Mat load_image(const std::string &path) {
   return out;
 }
 
+// "a.jpg,b.jpg" -> {"a.jpg", "b.jpg"}; "" -> {}.
+std::vector<std::string> split_commas(const std::string &s) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start < s.size()) {
+    const size_t end = std::min(s.find(',', start), s.size());
+    if (end > start) out.push_back(s.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+// The box's truth for frame i: its pose, and as object 0 the projected
+// corners' bounding box and the chord velocity of the projected centre.
+haptic::synth::FrameTruth box_truth(const haptic::synth::TexturedBox &box, int i) {
+  const cv::Matx33d k = box.camera_matrix();
+  const cv::Vec3d half = box.params().size_m * 0.5;
+  auto project = [&](const haptic::synth::PoseTruth &pose, const cv::Vec3d &x) {
+    const cv::Vec3d c = pose.rotation * x + pose.translation_m;
+    const cv::Vec3d u = k * c;
+    return cv::Point2d(u[0] / u[2], u[1] / u[2]);
+  };
+  haptic::synth::FrameTruth t;
+  t.index = i;
+  t.pts_ns = box.pts_ns(i);
+  t.has_pose = true;
+  t.pose = box.pose(i);
+  haptic::synth::ObjectTruth o;
+  o.id = 0;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    const cv::Point2d q = project(t.pose, {c & 1 ? half[0] : -half[0], c & 2 ? half[1] : -half[1],
+                                           c & 4 ? half[2] : -half[2]});
+    x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
+  }
+  o.box_px = cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
+  if (i > 0) {
+    const cv::Point2d d = project(t.pose, {0, 0, 0}) - project(box.pose(i - 1), {0, 0, 0});
+    o.velocity_px_s = cv::Vec2d(d.x, d.y) * box.params().fps;
+  }
+  t.objects.push_back(o);
+  return t;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -354,8 +437,27 @@ int main(int argc, char **argv) {
 
   std::optional<haptic::synth::SceneRenderer> scene;
   std::optional<haptic::synth::TextureWarpRenderer> photo_scene;
+  std::optional<haptic::synth::TexturedBox> box_scene;
   try {
-    if (opt.texture.empty()) {
+    if (opt.scene == "box") {
+      haptic::synth::TexturedBoxParams bp;
+      bp.image_size_px = cv::Size(params.width_px, params.height_px);
+      bp.fps = params.fps;
+      // A VGA webcam's field (~56° horizontal) at any frame size.
+      bp.focal_length_px *= params.width_px / 640.0;
+      bp.noise_sigma = params.noise_sigma;
+      bp.blur_sigma_px = params.blur_sigma_px;
+      bp.seed = params.seed;
+      std::vector<cv::Mat> faces;
+      for (const std::string &path : split_commas(opt.texture)) {
+        faces.push_back(load_image(path));
+        if (faces.back().empty()) return 2;
+      }
+      if (faces.empty())
+        for (uint32_t f = 0; f < 6; ++f)
+          faces.push_back(haptic::synth::random_texture({512, 512}, bp.seed * 7 + f));
+      box_scene.emplace(bp, faces, haptic::synth::random_texture(bp.image_size_px, bp.seed + 99));
+    } else if (opt.texture.empty()) {
       scene.emplace(params);
     } else {
       const cv::Mat photo = load_image(opt.texture);
@@ -370,14 +472,26 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "hapticgen: %s\n", e.what());
     return 2;
   }
+  cv::Mat box_gray;
   auto render_bgr = [&](int i, cv::Mat &out) {
-    if (photo_scene)
+    if (box_scene) {
+      box_scene->render(i, box_gray);
+      cv::cvtColor(box_gray, out, cv::COLOR_GRAY2BGR);
+    } else if (photo_scene)
       photo_scene->render_bgr(i, out);
     else
       scene->render_bgr(i, out);
   };
-  auto pts_ns = [&](int i) { return photo_scene ? photo_scene->pts_ns(i) : scene->pts_ns(i); };
-  auto truth_of = [&](int i) { return photo_scene ? photo_scene->truth(i) : scene->truth(i); };
+  auto pts_ns = [&](int i) {
+    return box_scene     ? box_scene->pts_ns(i)
+           : photo_scene ? photo_scene->pts_ns(i)
+                         : scene->pts_ns(i);
+  };
+  auto truth_of = [&](int i) {
+    return box_scene     ? box_truth(*box_scene, i)
+           : photo_scene ? photo_scene->truth(i)
+                         : scene->truth(i);
+  };
 
   std::ofstream truth_file;
   if (!opt.truth.empty()) {
@@ -390,7 +504,9 @@ int main(int argc, char **argv) {
   }
   if (!opt.model.empty()) {
     try {
-      haptic::synth::write_model_file(opt.model, scene->cube()->model_file());
+      haptic::synth::write_model_file(
+          opt.model, box_scene ? box_scene->model_file(0, static_cast<int>(opt.model_points))
+                               : scene->cube()->model_file());
     } catch (const std::exception &e) {
       std::fprintf(stderr, "hapticgen: cannot write model file '%s': %s\n", opt.model.c_str(),
                    e.what());

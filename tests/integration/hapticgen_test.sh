@@ -9,9 +9,9 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-for scene in pan objects rotate zoom cube; do
+for scene in pan objects rotate zoom cube box; do
   extra=""
-  [ "$scene" = cube ] && extra="--model $dir/$scene.yml"
+  case $scene in cube | box) extra="--model $dir/$scene.yml" ;; esac
   # shellcheck disable=SC2086
   "$gen" --scene "$scene" --size 320x240 --frames 12 --fps 25 --noise 1 -q \
     -o "$dir/$scene.webm" --truth "$dir/$scene.csv" $extra || fail "$scene: hapticgen failed"
@@ -33,6 +33,12 @@ grep -q '^model_points: !!opencv-matrix' "$dir/cube.yml" || fail "cube: no model
 grep -q '^image_points: !!opencv-matrix' "$dir/cube.yml" || fail "cube: no image_points"
 grep -q '^focal_length:' "$dir/cube.yml" || fail "cube: no focal_length"
 head -n 1 "$dir/cube.csv" | grep -q ',tx_m,ty_m,tz_m,rx_rad,ry_rad,rz_rad,' || fail "cube: no pose columns"
+# The box's model file: up to 170 points from frame 0 (--model-points), 8 px
+# apart on the faces, so at 320x240 fewer (48 here), with the pose columns.
+rows=$(grep -A1 '^model_points: !!opencv-matrix' "$dir/box.yml" | sed -n 's/ *rows: //p')
+[ "${rows:-0}" -ge 30 ] && [ "$rows" -le 170 ] || fail "box: $rows model points, expected 30..170"
+head -n 1 "$dir/box.csv" | grep -q ',tx_m,ty_m,tz_m,rx_rad,ry_rad,rz_rad,' || fail "box: no pose columns"
+"$gen" --scene box --velocity 1,1 -o "$dir/x.webm" 2>/dev/null && fail "box: --velocity accepted"
 
 # --texture: an image made here (videotestsrc's pattern through pngenc, the
 # kind of file a user hands over) as the plane of pan, rotate and zoom.

@@ -253,6 +253,66 @@ TEST(Pipeline6Dof, CubeForceAndTorqueFollowTheTruePose) {
   }
 }
 
+// The columns `names` of a hapticgen truth CSV, one vector per row.
+std::vector<std::vector<double>> read_truth_columns(const std::string &path,
+                                                    const std::vector<std::string> &names) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) header.push_back(h);
+  std::vector<size_t> idx;
+  for (const std::string &n : names) {
+    const auto it = std::find(header.begin(), header.end(), n);
+    EXPECT_NE(it, header.end()) << n;
+    idx.push_back(it == header.end() ? 0 : static_cast<size_t>(it - header.begin()));
+  }
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::atof(c.c_str()));
+    std::vector<double> r;
+    for (size_t i : idx) r.push_back(i < v.size() ? v[i] : NAN);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// hapticgen --scene box: a box textured like a real object, swaying like a
+// hand-held one, its model file taken from frame 0 as a user makes one. The
+// 6DOF chain with posit-pose's defaults (outlier gate, 1€ filter) turns
+// it: the torque's direction follows the true angular velocity (camera
+// (x, y, z) → device (x, −y, −z)) frame by frame.
+TEST(Pipeline6Dof, TexturedBoxTorqueFollowsTheTrueRotation) {
+  const std::string model = g_dir + "/box.yml";
+  const std::string truth = g_dir + "/box-truth.csv";
+  const std::string file =
+      generate("box", "--scene box --frames 75 --fps 25 --model " + model + " --truth " + truth);
+  const RunResult r = run(
+      file,
+      "featuretrack model-file=" + model + " ! posit-pose model-file=" + model + " ! gaincontrol",
+      g_dir + "/box.csv");
+  ASSERT_TRUE(r.eos) << r.error;
+  ASSERT_EQ(r.rows.size(), 75u);
+  const auto w = read_truth_columns(truth, {"wx_rad_s", "wy_rad_s", "wz_rad_s"});
+  ASSERT_EQ(w.size(), 75u);
+  std::vector<double> torque_deg;
+  for (size_t i = 5; i < r.rows.size(); ++i) {
+    const cv::Vec3d t(r.rows[i].f[3], r.rows[i].f[4], r.rows[i].f[5]);
+    const cv::Vec3d w_dev(w[i][0], -w[i][1], -w[i][2]);
+    ASSERT_GT(cv::norm(t), 0.0) << "frame " << i;
+    torque_deg.push_back(
+        std::acos(std::clamp(t.dot(w_dev) / cv::norm(t) / cv::norm(w_dev), -1.0, 1.0)) * 180 /
+        M_PI);
+  }
+  std::printf("textured box: torque direction error median %.1f° p95 %.1f°\n",
+              percentile(torque_deg, 0.5), percentile(torque_deg, 0.95));
+  EXPECT_LT(percentile(torque_deg, 0.5), 12.0);   // measured 4.0°
+  EXPECT_LT(percentile(torque_deg, 0.95), 45.0);  // measured 17.5°
+}
+
 int main(int argc, char **argv) {
   gst_init(&argc, &argv);
   ::testing::InitGoogleTest(&argc, argv);
