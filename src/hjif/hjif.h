@@ -137,6 +137,12 @@ std::string write_hjif(const Experience &e);
 // 16-bit per-packet fields.
 bool read_hmpg(const std::string &bytes, Experience *out, std::string *error);
 bool write_hmpg(const Experience &e, std::string *bytes, std::string *error);
+// How the 8-bit amplitudes and 32-bit real fields are quantised: Nearest
+// (the default: at most half a step of 2/255 off) or Truncate (toward 0 of
+// the code, as the reference software's writer does: its output byte for
+// byte, at most one step off).
+enum class Quantisation { Nearest, Truncate };
+bool write_hmpg(const Experience &e, std::string *bytes, std::string *error, Quantisation q);
 
 // Checks what read_hjif checks on a model built in code (the writer's
 // preconditions): empty string when valid, else "<path>: <what>".

@@ -140,10 +140,18 @@ int main() {
                                      {"Encoder -b .hjif -> .hmpg, Decoder .hmpg -> .hjif",
                                       {enc, "-f", base + ".hjif", "-o", base + ".hmpg", "-b"},
                                       {dec, "-f", base + ".hmpg", "-o", base + ".back.hjif"},
-                                      base + ".back.hjif"}};
+                                      base + ".back.hjif"},
+                                     {"our .hmpg, Decoder .hmpg -> .hjif",
+                                      {},
+                                      {dec, "-f", base + ".ours.hmpg", "-o", base + ".ours.hjif"},
+                                      base + ".ours.hjif"}};
+    if (!write_file(base + ".ours.hmpg", ours, &err)) {
+      std::printf("%s\n", err.c_str());
+      return 1;
+    }
     for (const Step &s : steps) {
       std::remove(s.out.c_str());
-      int rc = run(s.enc_args, log);
+      int rc = s.enc_args.empty() ? 0 : run(s.enc_args, log);
       // Its Encoder leaves the exit code at -1 (255) after encoding a .hjif
       // input (main.cpp sets it only for the other input formats); its
       // failures are 1 (EXIT_FAILURE). 255 with the output written is success.
@@ -161,6 +169,48 @@ int main() {
       const int bad = compare(ours, back, s.what, &worst);
       std::printf("%lld ms, %s: %s, worst amplitude error %.3f steps of 2/255\n", (long long)ms,
                   s.what, bad ? "FAILED" : "ok, positions exact", worst);
+      failures += bad;
+    }
+    // Our writer with the reference's quantisation: its Encoder's bytes exactly.
+    {
+      std::string mine, theirs_bytes;
+      FILE *f = std::fopen((base + ".hmpg").c_str(), "rb");
+      if (f) {
+        char buf[65536];
+        size_t n;
+        while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) theirs_bytes.append(buf, n);
+        std::fclose(f);
+      }
+      if (!write_hmpg(ours, &mine, &err, Quantisation::Truncate)) {
+        std::printf("%s\n", err.c_str());
+        return 1;
+      }
+      size_t first = 0;
+      while (first < mine.size() && first < theirs_bytes.size() &&
+             mine[first] == theirs_bytes[first])
+        ++first;
+      const bool same = mine == theirs_bytes;
+      std::printf("%lld ms, our .hmpg (Quantisation::Truncate) vs the Encoder's (%zu bytes): %s",
+                  (long long)ms, theirs_bytes.size(),
+                  same ? "byte for byte identical\n" : "FAILED");
+      if (!same) {
+        std::printf(", first difference at byte %zu (ours %zu bytes)\n", first, mine.size());
+        ++failures;
+      }
+    }
+    // The reference Encoder's .hmpg read by our reader.
+    Experience theirs;
+    double worst = 0.0;
+    if (!read_file(base + ".hmpg", &theirs, &err)) {
+      std::printf("%lld ms, our reader of the Encoder's .hmpg: FAILED (%s)\n", (long long)ms,
+                  err.c_str());
+      ++failures;
+    } else {
+      const int bad = compare(ours, theirs, "our reader of the Encoder's .hmpg", &worst);
+      std::printf(
+          "%lld ms, our reader of the Encoder's .hmpg: %s, worst amplitude error %.3f "
+          "steps of 2/255\n",
+          (long long)ms, bad ? "FAILED" : "ok, positions exact", worst);
       failures += bad;
     }
   }
