@@ -108,7 +108,30 @@ struct Reader {
     const uint64_t n = u(8, field);
     s->clear();
     for (uint64_t i = 0; i < n && !failed; ++i) s->push_back(char(u(8, field)));
+    if (!failed && !utf8(*s)) return fail(std::string(field) + ": is not UTF-8 text");
     return !failed;
+  }
+  // Well-formed UTF-8 (the .hjif text the experience may be written to is).
+  static bool utf8(const std::string &s) {
+    for (size_t i = 0; i < s.size();) {
+      const uint8_t c = uint8_t(s[i]);
+      const size_t n = c < 0x80         ? 1
+                       : (c >> 5) == 6  ? 2
+                       : (c >> 4) == 14 ? 3
+                       : (c >> 3) == 30 ? 4
+                                        : 0;
+      if (n == 0 || s.size() - i < n) return false;
+      uint32_t cp = n == 1 ? c : n == 2 ? (c & 0x1Fu) : n == 3 ? (c & 0x0Fu) : (c & 0x07u);
+      for (size_t k = 1; k < n; ++k) {
+        const uint8_t d = uint8_t(s[i + k]);
+        if ((d >> 6) != 2) return false;
+        cp = (cp << 6) | (d & 0x3Fu);
+      }
+      const uint32_t least[5] = {0, 0, 0x80, 0x800, 0x10000};
+      if (cp < least[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+      i += n;
+    }
+    return true;
   }
   double real(double lo, double hi, int n, const char *field) {
     const uint64_t c = u(n, field);
@@ -173,6 +196,32 @@ bool write_hmpg(const Experience &e, std::string *bytes, std::string *error, Qua
   if (!fits(e.perceptions.size(), 8)) return fail("/perceptions: more than 255 for .hmpg");
   for (const std::string *s : {&e.version, &e.profile, &e.date, &e.description})
     if (s->size() > 255) return fail("a header string is longer than 255 bytes for .hmpg");
+  if (e.level < 0 || e.level > 255) return fail("/level: beyond the 8 bits of .hmpg");
+  // The stream names channels by id across the experience and joins a
+  // band's packets by effect id: both must be unique there.
+  for (size_t pi = 0; pi < e.perceptions.size(); ++pi)
+    for (size_t ci = 0; ci < e.perceptions[pi].channels.size(); ++ci) {
+      const Channel &c = e.perceptions[pi].channels[ci];
+      const std::string cp =
+          "/perceptions/" + std::to_string(pi) + "/channels/" + std::to_string(ci);
+      for (size_t pj = 0; pj <= pi; ++pj)
+        for (size_t cj = 0; cj < (pj == pi ? ci : e.perceptions[pj].channels.size()); ++cj)
+          if (e.perceptions[pj].channels[cj].id == c.id)
+            return fail(cp + "/id: " + std::to_string(c.id) +
+                        " is not unique in the experience (.hmpg names channels by id)");
+      if (!(std::fabs(c.gain) <= kMaxFloat) || !(c.mixing_coefficient >= 0.0) ||
+          !(c.mixing_coefficient <= kMaxFloat))
+        return fail(cp + ": gain or mixing_coefficient beyond the range of .hmpg (±10000)");
+      for (size_t bi = 0; bi < c.bands.size(); ++bi) {
+        const std::vector<Effect> &fx = c.bands[bi].effects;
+        for (size_t fi = 0; fi < fx.size(); ++fi)
+          for (size_t fj = 0; fj < fi; ++fj)
+            if (fx[fj].id == fx[fi].id)
+              return fail(cp + "/bands/" + std::to_string(bi) + "/effects/" + std::to_string(fi) +
+                          "/id: " + std::to_string(fx[fi].id) +
+                          " is not unique in its band (.hmpg joins packets by effect id)");
+      }
+    }
   std::string meta;
   {
     Bits b;
@@ -209,6 +258,8 @@ bool write_hmpg(const Experience &e, std::string *bytes, std::string *error, Qua
     for (const ReferenceDevice &r : p.reference_devices) {
       if (!fits(uint32_t(r.id), 8) || r.name.size() > 255)
         return fail(pp + "/reference_devices: id or name too large for .hmpg");
+      if (!(r.maximum_amplitude >= 0.0) || !(r.maximum_amplitude <= kMaxFloat))
+        return fail(pp + "/reference_devices: maximum_amplitude beyond [0, 10000] of .hmpg");
       b.put(uint32_t(r.id), 8);
       b.str(r.name);
       b.put(0, 32);  // body part mask
@@ -384,7 +435,8 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
   struct BandRef {
     size_t perception, channel, band;
   };
-  std::map<uint32_t, BandRef> bands;  // band id → where
+  std::map<uint32_t, BandRef> bands;     // band id → where
+  std::map<uint64_t, size_t> effect_at;  // band id << 16 | effect id → index in its band
   auto find_perception = [&](uint32_t id) -> int {
     for (size_t i = 0; i < e.perceptions.size(); ++i)
       if (uint32_t(e.perceptions[i].id) == id) return int(i);
@@ -598,10 +650,18 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
             const int64_t pos = int64_t(now) + rel;
             if (!r.failed && (pos < 0 || pos > INT32_MAX))
               return bad("effect " + std::to_string(id) + ": position before 0 or beyond 32 bits");
+            if (r.failed) break;
+            const uint64_t key = (uint64_t(bid) << 16) | uint64_t(id);
+            const auto known = effect_at.find(key);
             Effect *f = nullptr;
-            for (Effect &g : band.effects)
-              if (g.id == id) f = &g;
-            if (!f) {
+            if (known != effect_at.end()) {
+              f = &band.effects[known->second];
+              if (f->position != int32_t(pos))
+                return bad("effect " + std::to_string(id) + " of band " + std::to_string(bid) +
+                           ": position " + std::to_string(pos) + " differs from " +
+                           std::to_string(f->position) + " in its first packet");
+            } else {
+              effect_at[key] = band.effects.size();
               band.effects.push_back(Effect{});
               f = &band.effects.back();
               f->id = id;

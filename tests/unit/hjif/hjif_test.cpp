@@ -116,7 +116,7 @@ TEST(Hjif, BinaryRoundTripWithinOneStep) {
   ASSERT_TRUE(read_hmpg(bytes, &back, &err)) << err;
   Playback pb;
   ASSERT_TRUE(to_playback(back, &pb, &err)) << err;
-  expect_same_force(track, pb, 1.0);
+  expect_same_force(track, pb, 0.51);  // nearest code: half a step (+ the 32-bit gain's 2e-6)
   // Positions are exact.
   const auto &a = e.perceptions[0].channels[1].bands[0].effects;
   const auto &b = back.perceptions[0].channels[1].bands[0].effects;
@@ -129,55 +129,104 @@ TEST(Hjif, BinaryRoundTripWithinOneStep) {
   }
 }
 
-TEST(Hjif, BinaryPacketsAreWhatTheReadmeSays) {
+// Reads big-endian bit fields, most significant bit first (the MIHS stream).
+struct BitCursor {
+  const std::string &s;
+  size_t bit = 0;
+  uint64_t u(int n) {
+    uint64_t v = 0;
+    for (int i = 0; i < n; ++i, ++bit)
+      v = (v << 1) | ((uint8_t(s.at(bit / 8)) >> (7 - bit % 8)) & 1u);
+    return v;
+  }
+};
+
+TEST(Hjif, BinaryUnitsAndPacketsAreWhatTheReadmeSays) {
   std::vector<Sample> track = make_track(200);  // 6 samples, 0..200 ms
   TrackOptions o = options();
   o.torque = false;
   const Experience e = from_track(track, o);
   std::string bytes, err;
   ASSERT_TRUE(write_hmpg(e, &bytes, &err)) << err;
-  auto u8 = [&](size_t i) { return uint32_t(uint8_t(bytes[i])); };
-  auto u32 = [&](size_t i) {
-    return (u8(i) << 24) | (u8(i + 1) << 16) | (u8(i + 2) << 8) | u8(i + 3);
-  };
-  // Packet 0: metadata JSON without keyframes.
-  ASSERT_EQ(u8(0), 0x01u);
-  EXPECT_EQ(u8(1), 0u);
-  const size_t meta_len = u32(2);
-  const nlohmann::json meta = nlohmann::json::parse(bytes.substr(6, meta_len));
-  EXPECT_TRUE(meta["perceptions"][0]["channels"][0]["bands"][0]["effects"].empty());
-  size_t i = 6 + meta_len;
-  // Then one timing packet at 0 ms and three data packets (x, y, z) of 6 keyframes.
-  ASSERT_EQ(u8(i), 0x02u);
-  EXPECT_EQ(u32(i + 2), 4u);
-  EXPECT_EQ(u32(i + 6), 0u);
-  i += 10;
-  for (int axis = 0; axis < 3; ++axis) {
-    ASSERT_EQ(u8(i), 0x05u) << "axis " << axis;
-    EXPECT_EQ(u32(i + 2), 16u + 6u * 3u);
-    const size_t p = i + 6;
-    EXPECT_EQ((u8(p) << 8) | u8(p + 1), 0u);                  // perception index
-    EXPECT_EQ((u8(p + 2) << 8) | u8(p + 3), uint32_t(axis));  // channel index
-    EXPECT_EQ((u8(p + 14) << 8) | u8(p + 15), 6u);            // keyframe count
-    for (int k = 0; k < 6; ++k) {
-      const size_t q = p + 16 + size_t(k) * 3;
-      EXPECT_EQ((u8(q) << 8) | u8(q + 1), uint32_t(k * 40));
-      const int8_t code = int8_t(uint8_t(bytes[q + 2]));
-      EXPECT_EQ(code, int8_t(std::lround(track[size_t(k)].force_n[size_t(axis)] / 4.0 * 127.0)));
+  BitCursor c{bytes};
+  // Unit 0: initialization (type 0, sync 0, layer 0, duration 0), its length.
+  EXPECT_EQ(c.u(6), 0u);
+  EXPECT_EQ(c.u(2), 0u);
+  EXPECT_EQ(c.u(4), 0u);
+  EXPECT_EQ(c.u(24), 0u);
+  const size_t init_len = c.u(32);
+  c.u(4);
+  const size_t init_end = 9 + init_len;
+  // Its packets: initialization timing (11), haptics (1), perception (2),
+  // three channels (3), three bands (4).
+  std::vector<uint64_t> types;
+  while (c.bit / 8 < init_end) {
+    const size_t start = c.bit / 8;
+    types.push_back(c.u(6));
+    const size_t len = c.u(17);
+    c.u(1);
+    if (types.size() == 1) {
+      EXPECT_EQ(len, 15u);
+      EXPECT_EQ(c.u(32), 0u);     // time
+      EXPECT_EQ(c.u(32), 1000u);  // timescale
+      EXPECT_EQ(c.u(24), 128u);   // nominal packet duration
     }
-    i += 6 + 16 + 18;
+    c.bit = (start + 3 + len) * 8;
   }
-  ASSERT_EQ(u8(i), 0x7Fu);
-  EXPECT_EQ(i + 10, bytes.size());
-  // A flipped byte is caught by the CRC.
-  std::string bad = bytes;
-  bad[i - 1] ^= 0x10;
+  EXPECT_EQ(types, (std::vector<uint64_t>{11, 1, 2, 3, 3, 3, 4, 4, 4}));
+  ASSERT_EQ(c.bit / 8, init_end);
+  // Then two temporal units (type 1) of 128 ms: keyframes 0, 40, 80, 120 ms
+  // and 160, 200 ms, one data packet (5) per axis each.
+  for (int u = 0; u < 2; ++u) {
+    EXPECT_EQ(c.u(6), 1u) << "unit " << u;
+    EXPECT_EQ(c.u(2), u == 0 ? 0u : 1u);  // the second continues the effect (DAU)
+    c.u(4);
+    EXPECT_EQ(c.u(24), 128u);
+    const size_t len = c.u(32);
+    c.u(4);
+    const size_t end = c.bit / 8 + len;
+    for (int axis = 0; axis < 3; ++axis) {
+      const size_t start = c.bit / 8;
+      ASSERT_EQ(c.u(6), 5u) << "unit " << u << " axis " << axis;
+      const size_t plen = c.u(17);
+      c.u(1);
+      EXPECT_EQ(c.u(1), u == 0 ? 0u : 1u);  // AU type
+      EXPECT_EQ(c.u(8), 1u);                // perception id
+      EXPECT_EQ(c.u(16), uint64_t(axis));   // channel id
+      EXPECT_EQ(c.u(8), uint64_t(axis));    // band id
+      EXPECT_EQ(c.u(16), 1u);               // effects
+      c.u(16);                              // effect id
+      EXPECT_EQ(c.u(2), 0u);                // Basis
+      const uint64_t pos = c.u(25);         // effect position - unit time (signed)
+      EXPECT_EQ(pos, u == 0 ? 0u : (uint64_t(1) << 25) - 128);
+      EXPECT_EQ(c.u(1), 0u);  // no semantic
+      const uint64_t n = c.u(16);
+      EXPECT_EQ(n, u == 0 ? 4u : 2u);
+      for (uint64_t k = 0; k < n; ++k) {
+        const size_t i = size_t(u * 4) + size_t(k);
+        const uint64_t code = c.u(8);
+        EXPECT_EQ(code,
+                  uint64_t(std::lround((track[i].force_n[size_t(axis)] / 4.0 + 1.0) * 127.5)));
+        EXPECT_EQ(c.u(16), uint64_t(i * 40));  // relative to the effect
+      }
+      c.bit = (start + 3 + plen) * 8;
+    }
+    EXPECT_EQ(c.bit / 8, end);
+  }
+  EXPECT_EQ(c.bit / 8, bytes.size());
+  // Truncated or with a unit length past the end: refused with the byte
+  // offset, never a crash.
   Experience back;
-  EXPECT_FALSE(read_hmpg(bad, &back, &err));
-  EXPECT_NE(err.find("CRC-32"), std::string::npos) << err;
-  // Truncated: refused, never a crash.
-  for (size_t n = 0; n < bytes.size(); n += 7)
+  for (size_t n = 0; n < bytes.size(); n += 3)
     EXPECT_FALSE(read_hmpg(bytes.substr(0, n), &back, &err));
+  std::string bad = bytes;
+  bad[5] = char(0x7F);  // initialization unit length ~2^31
+  EXPECT_FALSE(read_hmpg(bad, &back, &err));
+  EXPECT_NE(err.find("byte 0: unit length"), std::string::npos) << err;
+  bad = bytes;
+  bad[9] = char(0xFC);  // first packet: type 63
+  EXPECT_FALSE(read_hmpg(bad, &back, &err));
+  EXPECT_NE(err.find("byte 9: packet type 63"), std::string::npos) << err;
 }
 
 TEST(Hjif, TrackLongerThan70sSplitsEffectsAndFitsSixteenBits) {
@@ -194,8 +243,8 @@ TEST(Hjif, TrackLongerThan70sSplitsEffectsAndFitsSixteenBits) {
   ASSERT_TRUE(to_playback(back, &pb, &err)) << err;
   EXPECT_EQ(pb.duration_ms(), 150000);
   expect_same_force(track, pb, 1.0);
-  // An effect written by hand with 100 s of relative positions still goes
-  // through the binary format: split into packets, read back whole.
+  // An effect written by hand with 150 s of relative positions does not fit
+  // the 16-bit keyframe positions of the binary format: refused, naming it.
   Experience one = e;
   for (Perception &p : one.perceptions)
     for (Channel &c : p.channels) {
@@ -205,11 +254,9 @@ TEST(Hjif, TrackLongerThan70sSplitsEffectsAndFitsSixteenBits) {
           merged.keyframes.push_back({f.position + k.relative_position, k.amplitude});
       c.bands[0].effects = {merged};
     }
-  ASSERT_TRUE(write_hmpg(one, &bytes, &err)) << err;
-  ASSERT_TRUE(read_hmpg(bytes, &back, &err)) << err;
-  ASSERT_EQ(back.perceptions[0].channels[2].bands[0].effects.size(), 1u);
-  EXPECT_EQ(back.perceptions[0].channels[2].bands[0].effects[0].keyframes.back().relative_position,
-            150000);
+  EXPECT_FALSE(write_hmpg(one, &bytes, &err));
+  EXPECT_NE(err.find("/effects/0/keyframes/"), std::string::npos) << err;
+  EXPECT_NE(err.find("relative_position: beyond the 16 bits"), std::string::npos) << err;
 }
 
 TEST(Hjif, SameMillisecondKeepsTheLastAndStaysStrictlyIncreasing) {
