@@ -508,6 +508,8 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
               r.str(&mesh, "avatar mesh");
             }
           }
+          if (!r.failed && (e.level < 1 || e.level > 2))
+            return bad("level " + std::to_string(e.level) + " is out of range [1, 2]");
           have_header = true;
           break;
         }
@@ -530,6 +532,7 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
           for (uint64_t i = 0; i < devs && !r.failed; ++i) {
             ReferenceDevice d;
             d.id = int32_t(r.u(8, "reference device id"));
+            if (!r.failed && d.id == 0) return bad("reference device id 0 (ids start at 1)");
             r.str(&d.name, "reference device name");
             r.u(32, "reference device body part mask");
             const uint64_t mask = r.u(12, "reference device information mask");
@@ -580,6 +583,13 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
           r.u(8, "channel band count");
           if (r.failed) break;
           if (pi < 0) return bad("channel " + std::to_string(c.id) + ": no such perception");
+          // One code of the 32-bit field is 2.3e-6: a gain of 0 may come back
+          // as ±that.
+          if (std::fabs(c.gain) < 1e-5) c.gain = 0.0;
+          if (c.gain < 0.0) return bad("channel " + std::to_string(c.id) + ": negative gain");
+          if (c.reference_device_id == 0)
+            return bad("channel " + std::to_string(c.id) +
+                       ": reference device id 0 (ids start at 1)");
           bool known = false;
           for (const Perception &q2 : e.perceptions)
             for (const Channel &c2 : q2.channels) known |= c2.id == c.id;
@@ -599,6 +609,8 @@ bool read_hmpg(const std::string &bytes, Experience *out, std::string *error) {
           b.upper_frequency_limit_hz = int32_t(r.u(16, "upper frequency limit"));
           r.u(16, "band effect count");
           if (r.failed) break;
+          if (b.lower_frequency_limit_hz > 10000 || b.upper_frequency_limit_hz > 10000)
+            return bad("band " + std::to_string(id) + ": a frequency limit above 10000 Hz");
           if (bt != kBandCurve)
             return bad("band " + std::to_string(id) + ": band type " + std::to_string(bt) +
                        " (only Curve is read)");
