@@ -1,12 +1,16 @@
-// Our .hjif files through the MPEG reference software's Encoder and Decoder
-// (MPEGGroup/HapticReferenceSoftware, built outside this tree): .hjif →
-// Encoder -b → .hmpg (its MIHS stream) → Decoder → .hjif, read back with our
-// reader: every keyframe position exact, every amplitude within one 8-bit
-// step (2/255 of full scale), for a 10 s track and one longer than 70 s.
-// Also its Encoder's plain .hjif rewrite. Finds the binaries in
-// $HJIF_REFERENCE_DIR (a cmake build tree: source/Encoder/Encoder,
-// source/Decoder/Decoder, or the two side by side); without them it says so
-// and exits 77 (skipped).
+// Our files through the MPEG reference software's Encoder and Decoder
+// (MPEGGroup/HapticReferenceSoftware, built outside this tree), for a 10 s
+// track and one longer than 70 s, both with torque:
+//  - our .hjif → Encoder (its .hjif rewrite) and → Encoder -b → .hmpg (its
+//    MIHS stream) → Decoder → .hjif, read back with our reader;
+//  - our .hmpg → Decoder → .hjif (the reference reads our binary);
+//  - our writer with Quantisation::Truncate gives its Encoder's .hmpg byte
+//    for byte;
+//  - its Encoder's .hmpg read by our reader.
+// Every keyframe position exact, every amplitude within one 8-bit step
+// (2/255 of full scale). Finds the binaries in $HJIF_REFERENCE_DIR (a cmake
+// build tree: source/Encoder/Encoder, source/Decoder/Decoder, or the two side
+// by side); without them it says so and exits 77 (skipped).
 #include <sys/wait.h>
 #include <unistd.h>
 
