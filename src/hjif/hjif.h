@@ -132,9 +132,11 @@ constexpr size_t kMaxBytes = size_t(1) << 30;
 bool read_hjif(const std::string &text, Experience *out, std::string *error);
 std::string write_hjif(const Experience &e);
 
-// The binary packetised format (src/hjif/README.md, ".hmpg"). The writer
-// refuses (false, *error) an experience whose positions do not fit its
-// 16-bit per-packet fields.
+// The binary format: the MIHS bit stream of the standard as the reference
+// software writes and reads it (src/hjif/README.md, ".hmpg"). The writer
+// refuses (false, *error naming the JSON path) what the stream cannot carry,
+// e.g. a keyframe relative position beyond 16 bits; the reader's errors are
+// "byte <offset>: <field>: <what>".
 bool read_hmpg(const std::string &bytes, Experience *out, std::string *error);
 bool write_hmpg(const Experience &e, std::string *bytes, std::string *error);
 // How the 8-bit amplitudes and 32-bit real fields are quantised: Nearest
