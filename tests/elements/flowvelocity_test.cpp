@@ -46,8 +46,9 @@ TEST(FlowVelocity, MeanAndMedianOfMovingTracks) {
 TEST(FlowVelocity, RobustByDefaultGivesTheMajoritysVelocity) {
   GstHarness *hh = gst_harness_new_parse("flowvelocity");
   gint estimator = -1;
-  g_object_get(gst_harness_find_element(hh, "flowvelocity"), "estimator", &estimator, nullptr);
-  gst_object_unref(gst_harness_find_element(hh, "flowvelocity"));
+  GstElement *fv = gst_harness_find_element(hh, "flowvelocity");  // a new reference
+  g_object_get(fv, "estimator", &estimator, nullptr);
+  gst_object_unref(fv);
   EXPECT_EQ(estimator, 2) << "robust";
   gst_harness_set_src_caps_str(hh, caps_string(GST_VIDEO_FORMAT_GRAY8, 640, 480).c_str());
   cv::RNG rng(3);
