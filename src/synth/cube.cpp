@@ -252,8 +252,8 @@ void write_model_file(const std::string &path, const CubeModelFile &m) {
     image.at<double>(i, 1) = m.image_points_px[i].y;
   }
   fs.writeComment(
-      "gst-haptic model file (hapticgen --scene cube). Row i of image_points is row i of "
-      "model_points seen in frame 0. Model frame: cube centre, metres; camera: x right, y "
+      "gst-haptic model file (hapticgen --scene cube or box). Row i of image_points is row i "
+      "of model_points seen in frame 0. Model frame: object centre, metres; camera: x right, y "
       "down, z forward; X_cam = R X_model + T.");
   fs << "model_points" << model;
   fs << "image_points" << image;
