@@ -69,6 +69,7 @@
 
 #include "features/feature_tracker.h"
 #include "features/luma.h"
+#include "videoluma.h"
 #include <gst/haptic/hapticwarn-private.h>
 #include "motion/frame_clock.h"
 #include "pose/model_file.h"
@@ -324,35 +325,6 @@ static void gst_feature_track_get_property(GObject *object, guint prop_id, GValu
   GST_OBJECT_UNLOCK(self);
 }
 
-/* A CV_8UC1 view of the luma plane. Planar and semi-planar YUV and GRAY8
- * are viewed in place; formats without a luma plane (packed 4:2:2, 16-bit
- * grey, RGB in any channel order) go through one conversion into a kept
- * buffer (src/features/luma.h). */
-static cv::Mat luma_of(GstFeatureTrack *self, GstVideoFrame *frame) {
-  const GstVideoFormatInfo *finfo = frame->info.finfo;
-  const cv::Size size(GST_VIDEO_FRAME_COMP_WIDTH(frame, 0), GST_VIDEO_FRAME_COMP_HEIGHT(frame, 0));
-  const int stride = GST_VIDEO_FRAME_COMP_STRIDE(frame, 0);
-  const int pstride = GST_VIDEO_FRAME_COMP_PSTRIDE(frame, 0);
-  auto comp = [frame](int c) {
-    return static_cast<const guint8 *>(GST_VIDEO_FRAME_COMP_DATA(frame, c));
-  };
-  cv::Mat &luma = self->state->kept_luma;
-  if (GST_VIDEO_FORMAT_INFO_IS_RGB(finfo)) {
-    haptic::luma_from_rgb(comp(GST_VIDEO_COMP_R), comp(GST_VIDEO_COMP_G), comp(GST_VIDEO_COMP_B),
-                          pstride, stride, size, luma);
-    return luma;
-  }
-  if (GST_VIDEO_FORMAT_INFO_DEPTH(finfo, 0) == 16) {
-    // GRAY16: the high byte, the first or second of each pixel by the byte order.
-    haptic::luma_from_packed(comp(0) + (GST_VIDEO_FORMAT_INFO_IS_LE(finfo) ? 1 : 0), pstride,
-                             stride, size, luma);
-    return luma;
-  }
-  if (pstride == 1) return cv::Mat(size, CV_8UC1, const_cast<guint8 *>(comp(0)), stride);
-  haptic::luma_from_packed(comp(0), pstride, stride, size, luma);
-  return luma;
-}
-
 /* What the user should hear about this frame's region and tracks, once per
  * cause (gst/haptic/hapticwarn-private.h). */
 static void warn_about_region(GstFeatureTrack *self, const haptic::FrameRegion &region,
@@ -415,7 +387,7 @@ static GstFlowReturn gst_feature_track_transform_ip(GstBaseTransform *trans, Gst
 
   GstFlowReturn ret = GST_FLOW_OK;
   try {
-    const cv::Mat luma = luma_of(self, &frame);
+    const cv::Mat luma = gst_haptic_frame_luma(&frame, self->state->kept_luma);
     const haptic::FrameRegion region = self->region->region_for_frame(luma.size());
     if (region.picked) {
       st->tracker.reset();  // features of the picked object only

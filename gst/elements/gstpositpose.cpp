@@ -79,6 +79,7 @@
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"
 #include "pose/track_reacquirer.h"
+#include "videoluma.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_posit_pose_debug);
 #define GST_CAT_DEFAULT gst_posit_pose_debug
@@ -129,7 +130,7 @@ struct PositPoseState {
   pose::OneEuroFilter3 linear_filter, angular_filter;
   GstVideoInfo info;  // the caps, to find the luma plane for re-acquisition
   bool info_ok = false;
-  cv::Mat kept_luma;                  // luma of RGB formats, reused
+  cv::Mat kept_luma;                  // luma of formats without a luma plane, reused
   std::vector<int> track_of_row;      // index in the tracks meta, or -1
   std::vector<GstHapticTrack> grown;  // the meta's tracks and re-acquired rows it lacks
   // Δt from this element's own clock on the buffers' stamps, not from the
@@ -454,40 +455,6 @@ static void check_model_points(GstPositPose *self, const GstHapticTracksMeta *tr
   }
 }
 
-/* A CV_8UC1 view of the frame's luma, for re-acquisition: the Y plane of
- * GRAY8 and the 8-bit planar and semi-planar YUV formats in place, RGB in
- * any channel order by the BT.601 weights into a kept buffer; empty for
- * other formats (re-acquisition then waits for a format it can read). */
-static cv::Mat luma_of(PositPoseState *st, GstVideoFrame *frame) {
-  const GstVideoFormatInfo *finfo = frame->info.finfo;
-  if (GST_VIDEO_FORMAT_INFO_DEPTH(finfo, 0) != 8) return cv::Mat();
-  const cv::Size size(GST_VIDEO_FRAME_COMP_WIDTH(frame, 0), GST_VIDEO_FRAME_COMP_HEIGHT(frame, 0));
-  const int stride = GST_VIDEO_FRAME_COMP_STRIDE(frame, 0);
-  const int pstride = GST_VIDEO_FRAME_COMP_PSTRIDE(frame, 0);
-  if (GST_VIDEO_FORMAT_INFO_IS_RGB(finfo)) {
-    auto comp = [frame](int c) {
-      return static_cast<const guint8 *>(GST_VIDEO_FRAME_COMP_DATA(frame, c));
-    };
-    const guint8 *r = comp(GST_VIDEO_COMP_R), *g = comp(GST_VIDEO_COMP_G),
-                 *b = comp(GST_VIDEO_COMP_B);
-    st->kept_luma.create(size, CV_8UC1);  // no allocation once grown
-    for (int y = 0; y < size.height; ++y) {
-      guint8 *out = st->kept_luma.ptr<guint8>(y);
-      const size_t row = size_t(y) * size_t(stride);
-      for (int x = 0; x < size.width; ++x) {
-        const size_t i = row + size_t(x) * size_t(pstride);
-        out[x] = static_cast<guint8>((77u * r[i] + 150u * g[i] + 29u * b[i] + 128u) >> 8);
-      }
-    }
-    return st->kept_luma;
-  }
-  if (GST_VIDEO_FORMAT_INFO_IS_YUV(finfo) || GST_VIDEO_FORMAT_INFO_IS_GRAY(finfo)) {
-    if (pstride != 1) return cv::Mat();  // packed 4:2:2: not read here
-    return cv::Mat(size, CV_8UC1, GST_VIDEO_FRAME_COMP_DATA(frame, 0), size_t(stride));
-  }
-  return cv::Mat();
-}
-
 /* What feeds the pose: each model row's upstream track, unless the outlier
  * gate has marked it lost, or its re-acquired position (TrackReacquirer). */
 static guint add_points(PositPoseState *st, const GstHapticTracksMeta *tracks) {
@@ -611,7 +578,7 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
   GstVideoFrame frame;
   const bool mapped = settings.reacquire && st->info_ok &&
                       gst_video_frame_map(&frame, &st->info, buf, GST_MAP_READ);
-  const cv::Mat luma = mapped ? luma_of(st, &frame) : cv::Mat();
+  const cv::Mat luma = mapped ? gst_haptic_frame_luma(&frame, st->kept_luma) : cv::Mat();
   if (settings.reacquire && luma.empty())
     GST_HAPTIC_WARN_ONCE(
         st->no_luma, self, STREAM, FORMAT,

@@ -27,7 +27,7 @@ exe = executable('elements-positpose',
   'positpose_test.cpp', meson.project_source_root() / 'gst/elements/gstpositpose.cpp',
   include_directories : [include_directories('../../gst/elements'), tests_common_inc],
   dependencies : [gst_dep, gstbase_dep, gstvideo_dep, gstcheck_dep, hapticmeta_dep, haptic_pose_dep,
-                  haptic_motion_dep, haptic_synth_dep, gtest_dep])
+                  haptic_motion_dep, haptic_features_dep, haptic_synth_dep, gtest_dep])
 test('elements-positpose', exe, env : pose_gst_env, suite : 'elements', timeout : 120)
 
 # evdevffsink against a umockdev-emulated force-feedback node, under
