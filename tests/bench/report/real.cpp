@@ -39,46 +39,17 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "report_util.h"
 
 namespace report {
 
+// The report's photographs, as pose.cpp reads its own (OpenCV's imgcodecs:
+// JPEG and PNG, which is all opencv-doc ships).
 cv::Mat load_image_bgr(const std::string &path) {
-  GError *error = nullptr;
-  GstElement *p = gst_parse_launch(
-      "filesrc name=src ! decodebin ! videoconvert ! video/x-raw,format=BGR ! "
-      "appsink name=sink sync=false max-buffers=1",
-      &error);
-  if (!p || error) {
-    g_clear_error(&error);
-    if (p) gst_object_unref(p);
-    return {};
-  }
-  GstElement *src = gst_bin_get_by_name(GST_BIN(p), "src");
-  GstElement *sink = gst_bin_get_by_name(GST_BIN(p), "sink");
-  g_object_set(src, "location", path.c_str(), nullptr);
-  gst_element_set_state(p, GST_STATE_PLAYING);
-  cv::Mat out;
-  if (GstSample *sample = gst_app_sink_try_pull_sample(GST_APP_SINK(sink), 10 * GST_SECOND)) {
-    GstVideoInfo info;
-    GstMapInfo map;
-    GstBuffer *buf = gst_sample_get_buffer(sample);
-    if (gst_video_info_from_caps(&info, gst_sample_get_caps(sample)) &&
-        gst_buffer_map(buf, &map, GST_MAP_READ)) {
-      out = cv::Mat(GST_VIDEO_INFO_HEIGHT(&info), GST_VIDEO_INFO_WIDTH(&info), CV_8UC3, map.data,
-                    GST_VIDEO_INFO_PLANE_STRIDE(&info, 0))
-                .clone();
-      gst_buffer_unmap(buf, &map);
-    }
-    gst_sample_unref(sample);
-  }
-  gst_element_set_state(p, GST_STATE_NULL);
-  gst_object_unref(src);
-  gst_object_unref(sink);
-  gst_object_unref(p);
-  return out;
+  return cv::imread(path, cv::IMREAD_COLOR);
 }
 
 namespace {
