@@ -8,8 +8,12 @@ namespace haptic {
 
 namespace {
 
-// The forward-backward pass's largest LK window (px, odd).
+// The forward-backward pass's largest LK window (px, odd), and its
+// termination: it decides only whether a track comes back within
+// fb_threshold_px (1 px by default), so steps of 0.1 px end it.
 constexpr int kFbWindowPx = 11;
+constexpr int kFbMaxIterations = 10;
+constexpr double kFbEpsilonPx = 0.1;
 
 bool inside(const cv::Rect &r, const cv::Point2f &p) {
   return p.x >= r.x && p.y >= r.y && p.x < r.x + r.width && p.y < r.y + r.height;
@@ -142,9 +146,8 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
   if (dis)
     gray(cur_crop).copyTo(cur_gray_);  // the frame is not ours to keep
   else
-    levels = cv::buildOpticalFlowPyramid(
-        gray(cur_crop), cur_pyr_, cv::Size(win, win), levels_wanted, true, cv::BORDER_REFLECT_101,
-        cv::BORDER_CONSTANT, false /* copy: the frame is not ours */);
+    levels = cur_lk_.build(gray(cur_crop), win, levels_wanted);  // a copy: the frame is not ours
+  bool derivs_at_followed = false;  // cur_lk_ has derivatives at next_pts_
 
   // A shot cut by the histogram: nothing is followed across it.
   const bool checks = !model_mode();
@@ -195,8 +198,8 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
         next_pts_[i] = prev_pts_[i] + f;
       }
     } else if (!live_.empty())
-      cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, prev_pts_, next_pts_, status_, err_,
-                               cv::Size(win, win), levels,
+      cv::calcOpticalFlowPyrLK(prev_lk_.with_derivatives(), cur_lk_.images(), prev_pts_, next_pts_,
+                               status_, err_, cv::Size(win, win), levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                                 p.max_iterations, p.epsilon_px),
                                cv::OPTFLOW_USE_INITIAL_FLOW, p.min_eigen > 0 ? p.min_eigen : 0.0);
@@ -212,10 +215,13 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
       // A window of at most kFbWindowPx: the check asks only whether the
       // track comes home, and LK's cost grows with the window's area.
       const int fb_win = std::min(win, kFbWindowPx);
-      cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, back_err_,
-                               cv::Size(fb_win, fb_win), levels,
+      cur_lk_.add_derivatives(next_pts_);  // also what the next frame tracks from
+      derivs_at_followed = true;
+      cv::calcOpticalFlowPyrLK(cur_lk_.with_derivatives(), prev_lk_.images(), next_pts_, back_pts_,
+                               back_status_, cv::noArray(), cv::Size(fb_win, fb_win), levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                                p.max_iterations, p.epsilon_px),
+                                                std::min(p.max_iterations, kFbMaxIterations),
+                                                std::max(p.epsilon_px, kFbEpsilonPx)),
                                cv::OPTFLOW_USE_INITIAL_FLOW, p.min_eigen > 0 ? p.min_eigen : 0.0);
     }
     const double fb2 = p.fb_threshold_px * p.fb_threshold_px;
@@ -267,7 +273,16 @@ const std::vector<Track> &FeatureTracker::process(const cv::Mat &gray, const cv:
     detect(gray, p);
   }
 
-  std::swap(prev_pyr_, cur_pyr_);
+  // The next frame tracks from these positions in this pyramid: its
+  // derivatives there (the followed ones have them when the backward pass ran).
+  if (!dis) {
+    deriv_pts_.clear();
+    for (const Track &t : live_)
+      if (!derivs_at_followed || t.status == TrackStatus::New)
+        deriv_pts_.emplace_back(t.cur_px.x - cur_crop.x, t.cur_px.y - cur_crop.y);
+    cur_lk_.add_derivatives(deriv_pts_);
+  }
+  std::swap(prev_lk_, cur_lk_);
   std::swap(prev_gray_, cur_gray_);
   prev_method_ = method;
   prev_crop_ = cur_crop;

@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "features/lk_pyramid.h"
 #include "features/shi_tomasi.h"
 
 namespace haptic {
@@ -115,14 +116,15 @@ class FeatureTracker {
   // Every live track ends, reported Lost; the Tracked ones of out_ too.
   void end_shot();
 
-  std::vector<cv::Mat> prev_pyr_, cur_pyr_;
+  // LK pyramids with derivatives only where tracks start (lk_pyramid.h).
+  LkPyramid prev_lk_, cur_lk_;
   // Dis: the crops of the previous and this frame, the flow between them.
   cv::Mat prev_gray_, cur_gray_, flow_;
   cv::Ptr<cv::DISOpticalFlow> dis_;
   TrackMethod prev_method_ = TrackMethod::Lk;
-  cv::Rect prev_crop_;   // frame px covered by prev_pyr_
-  int prev_win_px_ = 0;  // LK window prev_pyr_ was padded for
-  int prev_levels_ = 0;  // levels asked of prev_pyr_
+  cv::Rect prev_crop_;   // frame px covered by prev_lk_
+  int prev_win_px_ = 0;  // LK window prev_lk_ was padded for
+  int prev_levels_ = 0;  // levels asked of prev_lk_
   cv::Size frame_size_;
   cv::Rect roi_;
   bool have_prev_ = false;
@@ -135,8 +137,8 @@ class FeatureTracker {
   std::vector<cv::Point2f> model_points_;
   std::vector<cv::Point2f> prev_pts_, next_pts_, live_pts_, new_pts_;
   std::vector<uchar> status_, back_status_;
-  std::vector<float> err_, back_err_;
-  std::vector<cv::Point2f> back_pts_;
+  std::vector<float> err_;
+  std::vector<cv::Point2f> back_pts_, deriv_pts_;
   float prev_hist_[kCutHistogramBins] = {}, cur_hist_[kCutHistogramBins] = {};
   bool have_hist_ = false;
   bool cut_last_ = false;

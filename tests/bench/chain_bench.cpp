@@ -7,6 +7,8 @@
 //              tracker without its checks and the mean estimator (before
 //              them), the checks with the mean, and method=dis (dense
 //              inverse search read at the features) with the robust estimator
+//   pyramid    the tracker's pyramid alone: OpenCV's with derivatives at
+//              every pixel against LkPyramid's at the tracks only
 //   naive      goodFeaturesToTrack + calcOpticalFlowPyrLK, detecting every
 //              frame with fresh buffers
 // ms/frame are medians of repeats; minor page faults per frame from getrusage,
@@ -30,9 +32,11 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "features/feature_tracker.h"
+#include "features/lk_pyramid.h"
 #include "pipeline_run.h"
 #include "motion/flow_velocity.h"
 #include "synth/scene.h"
@@ -141,6 +145,36 @@ Sample run_ours(const std::vector<cv::Mat> &frames, cv::Rect roi = cv::Rect(),
           static_cast<double>(minor_faults() - f0) / n};
 }
 
+// The tracker's pyramid per frame, built two ways on the same frames: as
+// cv::buildOpticalFlowPyramid makes it with derivatives (every pixel of
+// every level; the tracker before LkPyramid), and as LkPyramid does (image
+// levels, derivatives only around the points tracked from: here the 200
+// corners of the first frame). Window 11, 3 levels, kept buffers.
+std::pair<Sample, Sample> run_pyramids(const std::vector<cv::Mat> &frames) {
+  std::vector<cv::Point2f> pts;
+  cv::goodFeaturesToTrack(frames[0], pts, 200, 0.01, 10);
+  std::vector<cv::Mat> full;
+  haptic::LkPyramid sparse;
+  auto time = [&](auto &&build) {
+    build(frames[0]);  // sizes the buffers
+    const long f0 = minor_faults();
+    const auto t0 = Clock::now();
+    for (size_t i = 1; i < frames.size(); ++i) build(frames[i]);
+    const double n = static_cast<double>(frames.size() - 1);
+    return Sample{std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / n,
+                  static_cast<double>(minor_faults() - f0) / n};
+  };
+  const Sample a = time([&](const cv::Mat &f) {
+    cv::buildOpticalFlowPyramid(f, full, cv::Size(11, 11), 3, true, cv::BORDER_REFLECT_101,
+                                cv::BORDER_CONSTANT, false);
+  });
+  const Sample b = time([&](const cv::Mat &f) {
+    sparse.build(f, 11, 3);
+    sparse.add_derivatives(pts);
+  });
+  return {a, b};
+}
+
 Sample run_naive(const std::vector<cv::Mat> &frames) {
   double sink = 0;
   const long f0 = minor_faults();
@@ -198,7 +232,8 @@ int main(int argc, char **argv) {
     const std::string src = "filesrc location=" + file + " ! decodebin ! ";
     const std::string src2 = "filesrc location=" + file2 + " ! decodebin ! ";
     const std::string chain_tail = "featuretrack ! flowvelocity ! fakesink sync=false";
-    std::vector<Sample> dec, chain, dec2, chain2, ours, naive, before, checks_mean, dis;
+    std::vector<Sample> dec, chain, dec2, chain2, ours, naive, before, checks_mean, dis, pyr_full,
+        pyr_sparse;
     const std::vector<cv::Mat> gray = decode_gray(file);
     for (int r = 0; r < repeats; ++r) {
       dec.push_back(run_pipeline(src + "fakesink sync=false"));
@@ -215,11 +250,15 @@ int main(int argc, char **argv) {
       haptic::TrackerParams dis_params;
       dis_params.method = haptic::TrackMethod::Dis;
       dis.push_back(run_ours(gray, cv::Rect(), dis_params));
+      const auto [pf, ps] = run_pyramids(gray);
+      pyr_full.push_back(pf);
+      pyr_sparse.push_back(ps);
       cv::setNumThreads(-1);
     }
     const Sample d = median(dec), c = median(chain), o = median(ours), nv = median(naive);
     const Sample ds = median(dec2), cs = median(chain2), b = median(before),
-                 cm = median(checks_mean), di = median(dis);
+                 cm = median(checks_mean), di = median(dis), pyf = median(pyr_full),
+                 pys = median(pyr_sparse);
     std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "decode only (pipeline)", d.ms_per_frame,
                 d.faults_per_frame, "1.00");
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "decode + featuretrack ! flowvelocity",
@@ -238,6 +277,10 @@ int main(int argc, char **argv) {
                 cm.faults_per_frame, cm.ms_per_frame / o.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "  method=dis, robust", di.ms_per_frame,
                 di.faults_per_frame, di.ms_per_frame / o.ms_per_frame);
+    std::printf("%-9s %-34s %9.2f %12.2f %9s\n", size, "pyramid, derivatives everywhere",
+                pyf.ms_per_frame, pyf.faults_per_frame, "1.00");
+    std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "  derivatives at 200 tracks (ours)",
+                pys.ms_per_frame, pys.faults_per_frame, pys.ms_per_frame / pyf.ms_per_frame);
     std::printf("%-9s %-34s %9.2f %12.2f %9.2f\n", size, "naive GFTT+LK every frame, 1 thread",
                 nv.ms_per_frame, nv.faults_per_frame, nv.ms_per_frame / o.ms_per_frame);
   }
