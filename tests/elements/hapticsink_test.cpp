@@ -20,6 +20,7 @@
 struct ExampleTarget {
   double force_n[3], torque_nm[3];
   GstClockTime pts;
+  gint64 at_us;  // monotonic time it was handed over (what the tests read of "when")
 };
 
 // The device: a list of targets. A real one hands them to its own thread.
@@ -59,8 +60,10 @@ static GstFlowReturn example_set_target(GstHapticSink *sink, const gdouble force
   }
   ExampleDevice *dev = GST_EXAMPLE_SINK(sink)->device;
   std::lock_guard<std::mutex> g(dev->lock);  // never held across device I/O
-  dev->targets.push_back(
-      {{force_n[0], force_n[1], force_n[2]}, {torque_nm[0], torque_nm[1], torque_nm[2]}, pts});
+  dev->targets.push_back({{force_n[0], force_n[1], force_n[2]},
+                          {torque_nm[0], torque_nm[1], torque_nm[2]},
+                          pts,
+                          g_get_monotonic_time()});
   return GST_FLOW_OK;
 }
 
@@ -228,6 +231,86 @@ TEST(HapticSink, ZeroesTheDeviceOnEosAndFlush) {
   gst_structure_get_double(st, "fy", &fy);
   EXPECT_EQ(fy, 0.0);
   gst_structure_free(st);
+}
+
+namespace {
+
+// appsrc ! examplesink sync=true: `n` frames of `frame` each with force, then
+// EOS; returns the targets once EOS has reached the bus, or after
+// `stop_after_us` when that is given (the pipeline then goes to NULL with
+// the stream not finished).
+std::vector<ExampleTarget> play_with_clock(int n, GstClockTime frame, bool durations,
+                                           gint64 stop_after_us = 0,
+                                           gint64 *stopped_in_us = nullptr) {
+  GstElement *pipe = gst_parse_launch(
+      "appsrc name=src format=time caps=video/x-raw,format=GRAY8,width=8,height=8,framerate=10/1 "
+      "! examplesink name=s sync=true",
+      nullptr);
+  GstElement *src = gst_bin_get_by_name(GST_BIN(pipe), "src");
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipe), "s");
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  for (int i = 0; i < n; ++i) {
+    GstBuffer *b = force_buffer(i * frame, 1.0, 0, 0);
+    GST_BUFFER_DURATION(b) = durations ? frame : GST_CLOCK_TIME_NONE;
+    gst_app_src_push_buffer(GST_APP_SRC(src), b);
+  }
+  gst_app_src_end_of_stream(GST_APP_SRC(src));
+  GstBus *bus = gst_element_get_bus(pipe);
+  if (stop_after_us > 0) {
+    g_usleep(stop_after_us);
+  } else {
+    GstMessage *m = gst_bus_timed_pop_filtered(
+        bus, 10 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    EXPECT_NE(m, nullptr);
+    if (m) {
+      EXPECT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_EOS);
+      gst_message_unref(m);
+    }
+  }
+  std::vector<ExampleTarget> t;
+  {
+    ExampleDevice *dev = GST_EXAMPLE_SINK(sink)->device;
+    std::lock_guard<std::mutex> g(dev->lock);
+    t = dev->targets;
+  }
+  const gint64 t0 = g_get_monotonic_time();
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  if (stopped_in_us) *stopped_in_us = g_get_monotonic_time() - t0;
+  gst_object_unref(bus);
+  gst_object_unref(src);
+  gst_object_unref(sink);
+  gst_object_unref(pipe);
+  return t;
+}
+
+}  // namespace
+
+// With the clock, the last frame is felt for as long as it is seen: its
+// zero comes when it ends, not the moment EOS arrives behind it.
+TEST(HapticSink, AtEosTheLastFramesForceLastsUntilTheFrameEnds) {
+  const GstClockTime frame = GST_SECOND / 10;  // 100 ms
+  for (bool durations : {true, false}) {
+    const std::vector<ExampleTarget> t = play_with_clock(3, frame, durations);
+    ASSERT_EQ(t.size(), 4u) << "three frames and one zero";
+    EXPECT_FALSE(is_zero(t[2]));
+    ASSERT_TRUE(is_zero(t[3]));
+    const double held_ms = (t[3].at_us - t[2].at_us) / 1000.0;
+    const double frame_ms = (t[2].at_us - t[1].at_us) / 1000.0;
+    std::printf("durations %s: frames %.1f ms apart, the last held %.1f ms before zero\n",
+                durations ? "set" : "none", frame_ms, held_ms);
+    EXPECT_GE(held_ms, 80.0) << "the last frame's force was cut short";
+    EXPECT_LE(held_ms, 1000.0);
+  }
+}
+
+// A stop while the last frame is held ends the hold: no hang, still zero.
+TEST(HapticSink, AStopDuringTheLastFramesHoldEndsItAndZeroes) {
+  gint64 stopped_in_us = 0;
+  // One frame of 30 s (durations set): the hold would last 30 s.
+  const std::vector<ExampleTarget> t =
+      play_with_clock(1, 30 * GST_SECOND, true, 300 * 1000, &stopped_in_us);
+  ASSERT_EQ(t.size(), 1u) << "held: no zero yet 0.3 s into a 30 s frame";
+  EXPECT_LT(stopped_in_us, 3 * 1000 * 1000) << "the hold did not end at the state change";
 }
 
 TEST(HapticSink, ZeroesTheDeviceOnPause) {

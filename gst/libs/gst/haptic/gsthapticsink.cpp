@@ -67,6 +67,10 @@ struct HapticSinkPrivateState {
   std::string opened_device;
   gint64 last_stats_ns = 0; /* monotonic */
   GstHapticWarnOnce no_force;
+  /* The stream time the last rendered frame ends (its PTS + duration, or +
+   * the interval since the one before), held until then at EOS; NONE after a
+   * flush or start. Streaming thread only. */
+  GstClockTime last_pts = GST_CLOCK_TIME_NONE, last_end = GST_CLOCK_TIME_NONE;
 };
 
 typedef struct {
@@ -249,6 +253,7 @@ static gboolean gst_haptic_sink_start(GstBaseSink *sink) {
   }
   st->no_force.arm();
   st->last_stats_ns = 0;
+  st->last_pts = st->last_end = GST_CLOCK_TIME_NONE;
   st->device_named = st->no_device = false;
   st->opened_device.clear();
 
@@ -336,6 +341,16 @@ static GstFlowReturn gst_haptic_sink_render(GstBaseSink *sink, GstBuffer *buf) {
   const bool clamped_f = clamp_norm(force_n, fmax_n);
   const bool clamped_t = clamp_norm(torque_nm, tau_max_nm);
   const GstClockTime pts = GST_BUFFER_PTS(buf);
+  if (GST_CLOCK_TIME_IS_VALID(pts)) {
+    const GstClockTime dur = GST_BUFFER_DURATION(buf);
+    if (GST_CLOCK_TIME_IS_VALID(dur))
+      st->last_end = pts + dur;
+    else if (GST_CLOCK_TIME_IS_VALID(st->last_pts) && pts > st->last_pts)
+      st->last_end = pts + (pts - st->last_pts);
+    else
+      st->last_end = GST_CLOCK_TIME_NONE;
+    st->last_pts = pts;
+  }
 
   /* Start and stop never run beside render, so device_open is stable here. */
   const bool device = !st->no_device;
@@ -390,11 +405,29 @@ static GstFlowReturn gst_haptic_sink_render(GstBaseSink *sink, GstBuffer *buf) {
   return GST_FLOW_OK;
 }
 
+/* At EOS the last frame's force is still the picture's until that frame
+ * ends: wait for its end on the clock (GstBaseSink's own EOS wait comes only
+ * after this handler) before zeroing. gst_base_sink_wait() is the base
+ * class's wait for a subclass's ::event at EOS (its documentation); a flush
+ * or a state change to READY ends it early. Without sync, at once. */
+static void hold_last_frame(GstHapticSink *self) {
+  HapticSinkPrivateState *st = state_of(self);
+  GstBaseSink *base = GST_BASE_SINK(self);
+  if (!GST_CLOCK_TIME_IS_VALID(st->last_end) || !gst_base_sink_get_sync(base)) return;
+  const GstClockTime end =
+      gst_segment_to_running_time(&base->segment, GST_FORMAT_TIME, st->last_end);
+  if (!GST_CLOCK_TIME_IS_VALID(end)) return;
+  GST_DEBUG_OBJECT(self, "holding the last frame's force until %" GST_TIME_FORMAT,
+                   GST_TIME_ARGS(st->last_end));
+  gst_base_sink_wait(base, end, nullptr);
+}
+
 static gboolean gst_haptic_sink_event(GstBaseSink *sink, GstEvent *event) {
   GstHapticSink *self = GST_HAPTIC_SINK(sink);
   HapticSinkPrivateState *st = state_of(self);
   switch (GST_EVENT_TYPE(event)) {
     case GST_EVENT_EOS: {
+      hold_last_frame(self);
       zero(self, "end of stream");
       if (st->csv) fflush(st->csv);
       GST_OBJECT_LOCK(self);
@@ -405,6 +438,7 @@ static gboolean gst_haptic_sink_event(GstBaseSink *sink, GstEvent *event) {
     }
     case GST_EVENT_FLUSH_START:
       zero(self, "flush");
+      st->last_pts = st->last_end = GST_CLOCK_TIME_NONE;
       break;
     case GST_EVENT_FLUSH_STOP:
       st->no_force.arm(); /* a new stream segment: say it again if it still lacks force */

@@ -9,7 +9,8 @@
  *     anything non-finite as 0;
  *   - the device limits `fmax` (N) and `tau-max` (N·m): a larger force or
  *     torque is scaled down, its direction kept;
- *   - zero force on EOS, on pause (PLAYING→PAUSED) and on flush;
+ *   - zero force on EOS (with sync, once the last frame has ended), on
+ *     pause (PLAYING→PAUSED) and on flush;
  *   - `location`: one CSV row per rendered buffer,
  *     `pts_ns,fx_n,fy_n,fz_n,tx_nm,ty_nm,tz_nm`, the force after the limits,
  *     pts_ns -1 for a buffer without a PTS;
