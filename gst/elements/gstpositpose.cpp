@@ -33,8 +33,11 @@
  *   ±180°). Δt by the chain's one time-stamp policy, haptic::FrameClock
  *   (src/motion/frame_clock.h): PTS, else the buffer duration, else the caps
  *   frame rate, exactly as featuretrack computes the tracks' Δt. Both
- *   velocities then go through a 1€ filter (Casiez et al. 2012;
- *   linear-/angular-min-cutoff and -beta; 0 and 0: none).
+ *   velocities are the slope of a least-squares fit over the last
+ *   velocity-window poses read velocity-lag frames back (src/pose/README.md,
+ *   "Velocity you can feel"; velocity-window=2: the two-pose difference),
+ *   then optionally a 1€ filter (Casiez et al. 2012;
+ *   linear-/angular-min-cutoff and -beta; 0 and 0, the default: none).
  *
  * Every buffer with a #GstHapticTracksMeta gets a #GstHapticPoseMeta and a
  * #GstHapticMotionMeta (units metres, all six degrees of freedom valid when a
@@ -101,10 +104,14 @@ enum {
   PROP_LINEAR_BETA,
   PROP_ANGULAR_MIN_CUTOFF,
   PROP_ANGULAR_BETA,
+  PROP_VELOCITY_WINDOW,
+  PROP_VELOCITY_LAG,
 };
 
-constexpr double kLinearMinCutoffHz = 2.0, kLinearBeta = 1.0;    // Hz, Hz·s²/m
-constexpr double kAngularMinCutoffHz = 2.0, kAngularBeta = 0.1;  // Hz, Hz·s²/rad
+// 0 and 0: no 1€ stage by default, the local fit alone meets the targets
+// (src/pose/README.md, "Velocity you can feel").
+constexpr double kLinearMinCutoffHz = 0.0, kLinearBeta = 0.0;    // Hz, Hz·s²/m
+constexpr double kAngularMinCutoffHz = 0.0, kAngularBeta = 0.0;  // Hz, Hz·s²/rad
 
 // The properties, with their defaults: the estimator's and the velocity's
 // from src/pose; the camera overrides (0 or negative: the model file's, else
@@ -112,6 +119,8 @@ constexpr double kAngularMinCutoffHz = 2.0, kAngularBeta = 0.1;  // Hz, Hz·s²/
 struct PositPoseSettings {
   pose::PoseEstimatorOptions estimator;
   pose::AngularVelocityMode angular = pose::PoseVelocityOptions().angular;
+  int velocity_window = pose::PoseVelocityOptions().window_frames;  // poses fitted
+  double velocity_lag_frames = pose::PoseVelocityOptions().lag_frames;
   double focal_length_px = 0.0;
   double principal_point_x_px = -1.0, principal_point_y_px = -1.0;
   bool reacquire = true;
@@ -292,6 +301,12 @@ static void gst_posit_pose_set_property(GObject *object, guint prop_id, const GV
     case PROP_ANGULAR_BETA:
       s.angular_filter.beta = g_value_get_double(value);
       break;
+    case PROP_VELOCITY_WINDOW:
+      s.velocity_window = g_value_get_int(value);
+      break;
+    case PROP_VELOCITY_LAG:
+      s.velocity_lag_frames = g_value_get_double(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -345,6 +360,12 @@ static void gst_posit_pose_get_property(GObject *object, guint prop_id, GValue *
       break;
     case PROP_ANGULAR_BETA:
       g_value_set_double(value, s.angular_filter.beta);
+      break;
+    case PROP_VELOCITY_WINDOW:
+      g_value_set_int(value, s.velocity_window);
+      break;
+    case PROP_VELOCITY_LAG:
+      g_value_set_double(value, s.velocity_lag_frames);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -573,6 +594,8 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
   est.set_options(settings.estimator);
   pose::PoseVelocityOptions velocity_options = st->velocity.options();
   velocity_options.angular = settings.angular;
+  velocity_options.window_frames = settings.velocity_window;
+  velocity_options.lag_frames = settings.velocity_lag_frames;
   st->velocity.set_options(velocity_options);
   // The frame's luma, read only, for following re-acquired points.
   GstVideoFrame frame;
@@ -878,6 +901,21 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
                           "1€ filter on the angular velocity: cut-off rise per rad/s² "
                           "(Hz·s²/rad)",
                           0.0, 1e6, defaults.angular_filter.beta, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_VELOCITY_WINDOW,
+      g_param_spec_int("velocity-window", "Velocity window",
+                       "Poses the linear and angular velocity are fitted over (a quadratic in "
+                       "time, its slope read velocity-lag frames back); more: less noise; "
+                       "2: the difference of the last two poses",
+                       2, pose::kMaxVelocityWindow, defaults.velocity_window, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_VELOCITY_LAG,
+      g_param_spec_double("velocity-lag", "Velocity lag",
+                          "Where on the fit the velocity is read, in frames before the newest "
+                          "pose (at most (velocity-window − 1)/2, the window's centre: a line); "
+                          "more: less noise, more delay",
+                          0.0, 0.5 * (pose::kMaxVelocityWindow - 1), defaults.velocity_lag_frames,
+                          playing));
 
   gst_element_class_set_static_metadata(
       element_class, "POSIT pose", "Filter/Analyzer/Video",

@@ -1,5 +1,6 @@
 #include "pose/pose_velocity.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "geometry/rotation.h"
@@ -26,6 +27,7 @@ const char *velocity_status_name(VelocityStatus s) {
 
 void PoseVelocityEstimator::reset() {
   have_previous_ = false;
+  n_history_ = 0;
   rotation_ = cv::Matx33d::eye();
   translation_m_ = cv::Vec3d(0, 0, 0);
   euler_rad_ = cv::Vec3d(0, 0, 0);
@@ -40,6 +42,81 @@ void PoseVelocityEstimator::store(const cv::Matx33d &r, const cv::Vec3d &t, int6
   time_ns_ = time_ns;
   euler_rad_ = euler_rad;
   have_previous_ = true;
+  head_ = (head_ + 1) % kMaxVelocityWindow;
+  history_[size_t(head_)] = Sample{r, t, euler_rad, time_ns};
+  n_history_ = std::min(n_history_ + 1, kMaxVelocityWindow);
+}
+
+namespace {
+
+// Solves the k×k system a·h = g (k ≤ 3, a symmetric positive definite: the
+// normal equations of distinct times) by Gaussian elimination with pivoting.
+bool solve_small(int k, double a[3][3], double g[3], double h[3]) {
+  for (int c = 0; c < k; ++c) {
+    int p = c;
+    for (int r = c + 1; r < k; ++r)
+      if (std::fabs(a[r][c]) > std::fabs(a[p][c])) p = r;
+    if (!(std::fabs(a[p][c]) > 1e-12)) return false;
+    for (int j = 0; j < k; ++j) std::swap(a[c][j], a[p][j]);
+    std::swap(g[c], g[p]);
+    for (int r = c + 1; r < k; ++r) {
+      const double f = a[r][c] / a[c][c];
+      for (int j = c; j < k; ++j) a[r][j] -= f * a[c][j];
+      g[r] -= f * g[c];
+    }
+  }
+  for (int c = k - 1; c >= 0; --c) {
+    double x = g[c];
+    for (int j = c + 1; j < k; ++j) x -= a[c][j] * h[j];
+    h[c] = x / a[c][c];
+  }
+  return true;
+}
+
+}  // namespace
+
+// The local fit of the header (README.md, "Velocity you can feel"): the
+// weights c_k of the slope at τ = −L of the least-squares polynomial through
+// (τ_k, y_k) are c_k = gᵀ (XᵀX)⁻¹ x_k, x_k = (1, τ_k, τ_k²), g = (0, 1, −2L);
+// τ in mean frame intervals Δ, so the slope per second is Σ c_k y_k / Δ.
+void PoseVelocityEstimator::fit(int n, const cv::Vec3d &relative_newest, PoseVelocity *v) const {
+  const Sample &s0 = sample(0);
+  cv::Vec3d y[kMaxVelocityWindow];
+  y[0] = cv::Vec3d(0, 0, 0);
+  y[1] = relative_newest * -1.0;  // log(R(t_1)·R(t_0)ᵀ) = −log(R(t_0)·R(t_1)ᵀ)
+  int m = 2;
+  for (; m < n; ++m) {  // the log map wraps at π: keep only what it can say
+    y[m] = rotation_log(sample(m).rotation * s0.rotation.t());
+    if (cv::norm(y[m]) > 2.5) break;
+  }
+  n = m;
+  if (n < 3) return;  // the difference stands
+  const double delta_s = double(s0.time_ns - sample(n - 1).time_ns) * 1e-9 / double(n - 1);
+  if (!(delta_s > 0.0)) return;
+  double tau[kMaxVelocityWindow];
+  for (int a = 0; a < n; ++a) tau[a] = double(sample(a).time_ns - s0.time_ns) * 1e-9 / delta_s;
+  const double centre = 0.5 * double(n - 1);
+  const double lag = std::clamp(options_.lag_frames, 0.0, centre);
+  const int k = (n >= 4 && lag < centre - 1e-6) ? 3 : 2;  // quadratic, or a line
+  double xtx[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  for (int a = 0; a < n; ++a) {
+    const double x[3] = {1.0, tau[a], tau[a] * tau[a]};
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < k; ++j) xtx[i][j] += x[i] * x[j];
+  }
+  double g[3] = {0.0, 1.0, -2.0 * lag}, h[3] = {0, 0, 0};
+  if (!solve_small(k, xtx, g, h)) return;
+  cv::Vec3d w(0, 0, 0), lin(0, 0, 0), eul(0, 0, 0);
+  for (int a = 0; a < n; ++a) {
+    const double c = (h[0] + h[1] * tau[a] + (k == 3 ? h[2] * tau[a] * tau[a] : 0.0)) / delta_s;
+    const Sample &s = sample(a);
+    w += c * y[a];
+    lin += c * (s.translation_m - s0.translation_m);
+    eul += c * (s.euler_rad - s0.euler_rad);
+  }
+  v->linear_m_s = lin;
+  v->angular_rad_s = options_.angular == AngularVelocityMode::RelativeRotation ? w : -eul;
+  v->n_fitted = n;
 }
 
 const PoseVelocity &PoseVelocityEstimator::update(const cv::Matx33d &r, const cv::Vec3d &t,
@@ -48,6 +125,7 @@ const PoseVelocity &PoseVelocityEstimator::update(const cv::Matx33d &r, const cv
   v = PoseVelocity();
   if (!have_previous_) {
     v.status = VelocityStatus::NoPrevious;
+    n_history_ = 0;
     store(r, t, time_ns, euler_from_rotation(r).theta_rad);
     return v;
   }
@@ -59,6 +137,7 @@ const PoseVelocity &PoseVelocityEstimator::update(const cv::Matx33d &r, const cv
   }
   if (dt_ns < 0 || dt_ns > options_.max_gap_ns) {
     v.status = dt_ns < 0 ? VelocityStatus::TimeWentBack : VelocityStatus::GapTooLong;
+    n_history_ = 0;
     store(r, t, time_ns, euler_from_rotation(r).theta_rad);
     return v;
   }
@@ -78,7 +157,10 @@ const PoseVelocity &PoseVelocityEstimator::update(const cv::Matx33d &r, const cv
     // euler_from_rotation already put each angle within π of its previous value.
     v.angular_rad_s = -(euler - euler_rad_) * (1.0 / dt_s);
   }
+  v.n_fitted = 2;
   store(r, t, time_ns, euler);
+  const int window = std::clamp(options_.window_frames, 2, kMaxVelocityWindow);
+  if (window > 2) fit(std::min(window, n_history_), relative, &v);
   if (!finite(v.linear_m_s) ||
       !finite(v.angular_rad_s)) {  // only with non-finite input, against the precondition
     reset();

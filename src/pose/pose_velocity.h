@@ -18,8 +18,18 @@
 //     not the angular velocity, and near θy = ±90° they blow up: that is the
 //     method, kept for comparison with the thesis.
 //
+// From how many poses (src/pose/README.md, "Velocity you can feel"): with
+// window_frames = 2 the velocity is the difference of the last two poses
+// above; with N > 2 it is the slope of a causal least-squares fit over the
+// last N poses (a quadratic in time, a line when N < 4 or lag_frames is the
+// window's centre), read lag_frames frames before the newest pose. The
+// rotations enter as log(R(t_k)·R(t_newest)ᵀ), the Euler angles (Euler mode)
+// and T as they are, so for a constant ω and V the fit is exact, and for a
+// ω that varies the estimate is ω(t − lag); the noise is that of the
+// difference times the factor derived in the README (0.22 for N = 10, lag 1.5).
+//
 // Δt comes from the caller's time stamps (ns). The state that outlives a
-// frame, the previous pose, lives here; reset() forgets it.
+// frame, the last poses, lives here; reset() forgets it.
 #pragma once
 
 #include <cstdint>
@@ -44,14 +54,21 @@ struct PoseVelocityOptions {
   // Poses further apart than this are not differenced (the object may have
   // done anything in between); 0.5 s is 15 frames at 30 fps.
   int64_t max_gap_ns = 500000000;
+  // The local fit (see above): poses fitted (2..kMaxVelocityWindow; 2 is the
+  // two-pose difference) and where the slope is read, in frame intervals
+  // before the newest pose (0..(N − 1)/2; the centre gives a line).
+  int window_frames = 10;
+  double lag_frames = 1.5;
 };
+constexpr int kMaxVelocityWindow = 32;
 
 struct PoseVelocity {
   VelocityStatus status = VelocityStatus::NoPrevious;
   bool valid() const { return status == VelocityStatus::Ok; }
   cv::Vec3d linear_m_s{0, 0, 0};     // eq. (32); zero when not valid
   cv::Vec3d angular_rad_s{0, 0, 0};  // see AngularVelocityMode; zero when not valid
-  int64_t dt_ns = 0;                 // Δt it was measured over
+  int64_t dt_ns = 0;                 // Δt since the previous pose
+  int n_fitted = 0;                  // poses the velocity is fitted over (2: a difference)
   double rotation_angle_rad = 0.0;   // |log(R(t+Δt)·R(t)ᵀ)|, whichever the mode
 };
 
@@ -77,8 +94,17 @@ class PoseVelocityEstimator {
   const cv::Vec3d &continuous_euler_rad() const { return euler_rad_; }
 
  private:
+  struct Sample {
+    cv::Matx33d rotation;
+    cv::Vec3d translation_m, euler_rad;
+    int64_t time_ns;
+  };
   void store(const cv::Matx33d &rotation, const cv::Vec3d &translation_m, int64_t time_ns,
              const cv::Vec3d &euler_rad);
+  const Sample &sample(int age) const {  // 0: the newest
+    return history_[size_t((head_ + kMaxVelocityWindow - age) % kMaxVelocityWindow)];
+  }
+  void fit(int n, const cv::Vec3d &relative_newest, PoseVelocity *v) const;
 
   PoseVelocityOptions options_;
   bool have_previous_ = false;
@@ -86,6 +112,9 @@ class PoseVelocityEstimator {
   cv::Vec3d translation_m_{0, 0, 0};
   cv::Vec3d euler_rad_{0, 0, 0};
   int64_t time_ns_ = 0;
+  // The last poses, a ring (no allocation): history_[head_] is the newest.
+  Sample history_[kMaxVelocityWindow];
+  int head_ = 0, n_history_ = 0;
   PoseVelocity velocity_;
 };
 

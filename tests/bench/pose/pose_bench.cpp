@@ -20,6 +20,7 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include "geometry/rotation.h"
 #include "pose/euler.h"
 #include "pose/one_euro_filter.h"
 #include "pose/track_reacquirer.h"
@@ -133,94 +134,168 @@ void print_row(const char *method, bool refine, const std::string &input, Row &r
 
 // --- the targets ----------------------------------------------------
 
-double sine_lag_frames(const pose::OneEuroOptions &fo, double amplitude, double noise_std,
-                       double te_s) {
-  std::vector<double> err(101, 0.0);
-  for (int run = 0; run < 20; ++run) {
-    std::mt19937 rng(900u + unsigned(run));
-    std::normal_distribution<double> noise(0.0, noise_std);
-    pose::OneEuroFilter3 f(fo);
-    std::vector<double> clean, out;
-    for (int i = 0; i < 300; ++i) {
-      const double x = amplitude * std::sin(2.0 * 3.14159265358979 * 1.0 * i * te_s);
-      clean.push_back(x);
-      out.push_back(f.filter(cv::Vec3d(x + noise(rng), noise(rng), noise(rng)), te_s)[0]);
-    }
-    for (int d = 0; d <= 100; ++d) {
-      const double dd = 0.1 * d;
-      for (size_t i = 30; i < out.size(); ++i) {
-        const double at = double(i) - dd;
-        const size_t j = size_t(at);
-        const double fr = at - double(j);
-        const double ref = clean[j] * (1.0 - fr) + clean[std::min(j + 1, clean.size() - 1)] * fr;
-        err[size_t(d)] += (out[i] - ref) * (out[i] - ref);
-      }
-    }
+// The pose sequences the velocity estimators are measured on: the cube's own
+// motion (constant ω and V, where a delay costs nothing) and the same cube
+// with a 1 Hz swing added to both, R(t) = exp(φ(t)·u)·R_cube(t),
+// φ(t) = a·sin(2π·1 Hz·t) with u ⟂ ω_cube and a·2π = |ω_cube|, and
+// T(t) = T_cube(t) + b·sin(2π·1 Hz·t)·x̂ with b·2π = |V_cube|: then
+// ω(t) = φ'(t)·u + exp(φ(t)·u)·ω_cube and V(t) = V_cube + b·2π·cos(2π t)·x̂
+// exactly, at any t, so the estimate at frame f is compared with the truth
+// at t_f (the error) and at t_f − d (the lag: the d that fits best).
+struct Motion {
+  const synth::SceneRenderer *scene;
+  bool varying;
+  cv::Vec3d u, w_cube, v_cube;
+  double a, b;
+  explicit Motion(const synth::SceneRenderer &s, bool var) : scene(&s), varying(var) {
+    w_cube = s.truth(1).pose.angular_velocity_rad_s;
+    v_cube = s.truth(1).pose.linear_velocity_m_s;
+    const cv::Vec3d any =
+        std::fabs(w_cube[0]) < 0.9 * cv::norm(w_cube) ? cv::Vec3d(1, 0, 0) : cv::Vec3d(0, 1, 0);
+    u = cv::normalize(w_cube.cross(any));
+    a = cv::norm(w_cube) / (2.0 * M_PI);
+    b = cv::norm(v_cube) / (2.0 * M_PI);
   }
-  return 0.1 * double(std::min_element(err.begin(), err.end()) - err.begin());
+  double t_s(int f) const { return double(scene->pts_ns(f)) * 1e-9; }
+  synth::PoseTruth pose(int f) const {
+    synth::PoseTruth p = scene->truth(f).pose;
+    if (!varying) return p;
+    const double ph = 2.0 * M_PI * t_s(f);
+    p.rotation = haptic::rotation_exp(u * (a * std::sin(ph))) * p.rotation;
+    p.translation_m += cv::Vec3d(b * std::sin(ph), 0, 0);
+    return p;
+  }
+  // The instantaneous ω and V at time t (s); for the cube the chords are exact.
+  cv::Vec3d w(double t) const {
+    if (!varying) return w_cube;
+    const double ph = 2.0 * M_PI * t;
+    return u * (a * 2.0 * M_PI * std::cos(ph)) +
+           haptic::rotation_exp(u * (a * std::sin(ph))) * w_cube;
+  }
+  cv::Vec3d v(double t) const {
+    return varying ? v_cube + cv::Vec3d(b * 2.0 * M_PI * std::cos(2.0 * M_PI * t), 0, 0) : v_cube;
+  }
+};
+
+struct PoseSeq {
+  std::vector<int> frame;
+  std::vector<cv::Matx33d> r;
+  std::vector<cv::Vec3d> t;
+  Stats rot_deg;
+};
+
+PoseSeq estimate_poses(const Motion &mo, const synth::CubeModelFile &file,
+                       const pose::CameraIntrinsics &camera, const cv::Matx33d &k,
+                       pose::PoseMethod method, double sigma, int frames, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  pose::PoseEstimatorOptions o;
+  o.method = method;
+  pose::PoseEstimator est(file.model_points_m, camera, o);
+  PoseSeq out;
+  for (int f = 0; f < frames; ++f) {
+    const synth::PoseTruth truth = mo.pose(f);
+    est.begin_frame();
+    for (size_t i = 0; i < file.model_points_m.size(); ++i)
+      est.add_point(
+          int(i), project(k, truth, file.model_points_m[i]) + cv::Point2d(noise(rng), noise(rng)));
+    const pose::PoseEstimate &e = est.estimate();
+    if (!e.valid()) continue;
+    out.rot_deg.add(cv::norm(pose::rotation_log(e.rotation * truth.rotation.t())) * kDeg);
+    out.frame.push_back(f);
+    out.r.push_back(e.rotation);
+    out.t.push_back(e.translation_m);
+  }
+  return out;
 }
 
-// Rotation error median and the angular velocity error median (% of |ω|),
-// raw and after the 1€ filter, and the filter's lag (frames: the delay that
-// best aligns the filtered ω with the true one), for one method at σ px.
-void velocity_filter_rows(const synth::SceneRenderer &scene, const synth::CubeModelFile &file,
-                          const pose::CameraIntrinsics &camera, const cv::Matx33d &k,
-                          pose::PoseMethod method, double sigma, int frames, int runs,
-                          const pose::OneEuroOptions &fo) {
-  Stats rot, raw_pct, filt_pct, rot_all;
-  std::vector<double> lag_err(8, 0.0);
-  for (int run = 0; run < runs; ++run) {
-    std::mt19937 rng(500u + unsigned(run));
-    std::normal_distribution<double> noise(0.0, sigma);
-    pose::PoseEstimatorOptions o;
-    o.method = method;
-    pose::PoseEstimator est(file.model_points_m, camera, o);
-    pose::PoseVelocityEstimator vel;
-    pose::OneEuroFilter3 filt(fo);
-    std::vector<cv::Vec3d> truth_w, filt_w;
-    for (int f = 0; f < frames; ++f) {
-      const synth::PoseTruth truth = scene.truth(f).pose;
-      est.begin_frame();
-      for (size_t i = 0; i < file.model_points_m.size(); ++i)
-        est.add_point(int(i), project(k, truth, file.model_points_m[i]) +
-                                  cv::Point2d(noise(rng), noise(rng)));
-      const pose::PoseEstimate &e = est.estimate();
-      if (!e.valid()) continue;
-      rot.add(cv::norm(pose::rotation_log(e.rotation * truth.rotation.t())) * kDeg);
-      const pose::PoseVelocity &v = vel.update(e.rotation, e.translation_m, scene.pts_ns(f));
+// One velocity estimator: the local fit (window, lag; window 2 is the
+// two-pose difference), then the 1€ filter (min_cutoff 0: none).
+struct Variant {
+  int window;
+  double lag_frames;
+  pose::OneEuroOptions euro;
+};
+
+struct VelocityFigures {
+  double w_pct = 0, v_pct = 0, w_lag = 0, v_lag = 0;
+};
+
+VelocityFigures measure(const std::vector<PoseSeq> &seqs, const Motion &mo, const Variant &var) {
+  Stats w_pct, v_pct;
+  constexpr int kLags = 51;  // 0..5 frames in 0.1 steps
+  std::vector<double> w_lag(kLags, 0.0), v_lag(kLags, 0.0);
+  const double frame_s = 1.0 / mo.scene->params().fps;
+  for (const PoseSeq &seq : seqs) {
+    pose::PoseVelocityOptions vo;
+    vo.window_frames = var.window;
+    vo.lag_frames = var.lag_frames;
+    pose::PoseVelocityEstimator vel(vo);
+    pose::OneEuroFilter3 fw(var.euro), fv(var.euro);
+    const bool filter = var.euro.min_cutoff_hz > 0 || var.euro.beta > 0;
+    for (size_t i = 0; i < seq.frame.size(); ++i) {
+      const int f = seq.frame[i];
+      const pose::PoseVelocity &v = vel.update(seq.r[i], seq.t[i], mo.scene->pts_ns(f));
       if (!v.valid()) continue;
-      const double ratio = 1e9 / scene.params().fps / double(v.dt_ns);
-      const cv::Vec3d w = truth.angular_velocity_rad_s * ratio;
-      const cv::Vec3d wf = filt.filter(v.angular_rad_s, 1e-9 * double(v.dt_ns));
-      if (f > 5) {
-        raw_pct.add(100.0 * cv::norm(v.angular_rad_s - w) / cv::norm(w));
-        filt_pct.add(100.0 * cv::norm(wf - w) / cv::norm(w));
+      const double te = 1e-9 * double(v.dt_ns);
+      const cv::Vec3d w = filter ? fw.filter(v.angular_rad_s, te) : v.angular_rad_s;
+      const cv::Vec3d lin = filter ? fv.filter(v.linear_m_s, te) : v.linear_m_s;
+      if (f < 12) continue;  // the window and the filter fill
+      const double t = mo.t_s(f);
+      w_pct.add(100.0 * cv::norm(w - mo.w(t)) / cv::norm(mo.w(t)));
+      v_pct.add(100.0 * cv::norm(lin - mo.v(t)) / cv::norm(mo.v(t)));
+      for (int d = 0; d < kLags; ++d) {
+        const double td = t - 0.1 * d * frame_s;
+        w_lag[size_t(d)] += std::pow(cv::norm(w - mo.w(td)), 2);
+        v_lag[size_t(d)] += std::pow(cv::norm(lin - mo.v(td)), 2);
       }
-      truth_w.push_back(w);
-      filt_w.push_back(wf);
     }
-    for (int d = 0; d < 8; ++d)
-      for (size_t i = 10; i < filt_w.size(); ++i)
-        lag_err[size_t(d)] += std::pow(cv::norm(filt_w[i] - truth_w[i - size_t(d)]), 2);
   }
-  // The cube turns at a constant ω, where a delay cannot be seen: the lag is
-  // measured on a known signal, a 1 Hz swing of amplitude |ω| at 30 fps with
-  // the raw ω's own noise (the std of its error here, per component), as the
-  // delay (0.1-frame steps, linear interpolation) that best aligns the
-  // filtered swing with the clean one.
-  double noise_var = 0.0;
-  for (double x : raw_pct.v) noise_var += x * x;
-  const double w_abs = cv::norm(scene.truth(1).pose.angular_velocity_rad_s);
-  const double noise_std =
-      raw_pct.v.empty() ? 0.0
-                        : std::sqrt(noise_var / double(raw_pct.v.size()) / 3.0) / 100.0 * w_abs;
-  const double lag = sine_lag_frames(fo, w_abs, noise_std, 1.0 / scene.params().fps);
-  (void)lag_err;
-  std::printf(
-      "%-10s σ=%.1f  rot° median %.3f  p95 %.3f | ω err median %% of |ω|: raw %.0f %%, "
-      "1€ (min %.1f Hz, β %.3f) %.0f %%, lag %.1f frames\n",
-      pose::pose_method_name(method), sigma, rot.median(), rot.p95(), raw_pct.median(),
-      fo.min_cutoff_hz, fo.beta, filt_pct.median(), lag);
+  VelocityFigures out;
+  out.w_pct = w_pct.median();
+  out.v_pct = v_pct.median();
+  out.w_lag = 0.1 * double(std::min_element(w_lag.begin(), w_lag.end()) - w_lag.begin());
+  out.v_lag = 0.1 * double(std::min_element(v_lag.begin(), v_lag.end()) - v_lag.begin());
+  return out;
+}
+
+std::string variant_name(const Variant &v) {
+  char b[96];
+  int n = v.window <= 2 ? std::snprintf(b, sizeof b, "difference")
+                        : std::snprintf(b, sizeof b, "fit N=%d lag %.1f", v.window, v.lag_frames);
+  if (v.euro.min_cutoff_hz > 0 || v.euro.beta > 0)
+    std::snprintf(b + n, sizeof b - size_t(n), " + 1€ %.1f Hz β %.2f", v.euro.min_cutoff_hz,
+                  v.euro.beta);
+  return b;
+}
+
+// Per method at σ px: the rotation error median, then per velocity
+// estimator the ω and V error medians (% of |ω|, |V|) on the constant and
+// the varying motion, and the lags (frames) measured on the varying one.
+void velocity_rows(const synth::SceneRenderer &scene, const synth::CubeModelFile &file,
+                   const pose::CameraIntrinsics &camera, const cv::Matx33d &k,
+                   pose::PoseMethod method, double sigma, int frames, int runs,
+                   const std::vector<Variant> &variants) {
+  const Motion still(scene, false), swing(scene, true);
+  std::vector<PoseSeq> cs, vs;
+  Stats rot;
+  for (int run = 0; run < runs; ++run) {
+    cs.push_back(
+        estimate_poses(still, file, camera, k, method, sigma, frames, 500u + unsigned(run)));
+    vs.push_back(
+        estimate_poses(swing, file, camera, k, method, sigma, frames, 700u + unsigned(run)));
+    for (double x : cs.back().rot_deg.v) rot.add(x);
+  }
+  std::printf("%s σ=%.1f px: rot° median %.3f p95 %.3f; |ω| = %.3f rad/s, |V| = %.4f m/s\n",
+              pose::pose_method_name(method), sigma, rot.median(), rot.p95(),
+              cv::norm(still.w_cube), cv::norm(still.v_cube));
+  std::printf("  %-36s %9s %9s %7s | %9s %9s %7s\n", "velocity estimator", "ω cube", "ω swing",
+              "ω lag", "V cube", "V swing", "V lag");
+  for (const Variant &var : variants) {
+    const VelocityFigures c = measure(cs, still, var), v = measure(vs, swing, var);
+    std::printf("  %-36s %8.0f%% %8.0f%% %7.1f | %8.0f%% %8.0f%% %7.1f\n",
+                variant_name(var).c_str(), c.w_pct, v.w_pct, v.w_lag, c.v_pct, v.v_pct, v.v_lag);
+  }
 }
 
 // ~170 points on the cube's faces seen in frame 0, tracked by LK through the
@@ -386,14 +461,23 @@ int main(int argc, char **argv) {
       "V, ω: |estimate − truth| of the relative-rotation velocity, eq. (32) and the log map;\n"
       "ωeul: eq. (34)/(35) on the estimated poses against eq. (34) on the true poses.\n"
       "µs: estimate + velocity per frame, this machine, one thread.\n\n");
-  // The default 1€ options of posit-pose (gst/elements/gstpositpose.cpp).
-  const pose::OneEuroOptions fo{2.0, 0.1, 1.0};
+  // Velocity estimators at σ = 1 px; the first is posit-pose's default
+  // (pose_velocity.h, gstpositpose.cpp), the second the old one.
+  const pose::PoseVelocityOptions dv;
+  const pose::OneEuroOptions off{0.0, 0.0, 1.0};
+  std::vector<Variant> variants = {
+      {dv.window_frames, dv.lag_frames, off}, {2, 0.0, {2.0, 0.1, 1.0}}, {2, 0.0, off}};
+  for (const double mc : {1.5, 2.0, 3.0})
+    for (const double beta : {0.0, 0.1}) variants.push_back({2, 0.0, {mc, beta, 1.0}});
+  for (const int n : {5, 8, 10, 12, 16})
+    for (const double lag : {1.0, 1.5, 2.0})
+      if (lag <= 0.5 * (n - 1)) variants.push_back({n, lag, off});
+  for (const double mc : {3.0, 5.0}) variants.push_back({10, 1.0, {mc, 0.0, 1.0}});
+  velocity_rows(scene, file, camera, k, pose::PoseMethod::Iterative, 1.0, frames, runs, variants);
+  const std::vector<Variant> two = {variants[0], variants[1]};
   for (const pose::PoseMethod m : methods)
-    velocity_filter_rows(scene, file, camera, k, m, 1.0, frames, runs, fo);
-  for (const double mc : {1.5, 2.0, 2.5, 3.0})
-    for (const double beta : {0.0, 0.01, 0.03, 0.1})
-      velocity_filter_rows(scene, file, camera, k, pose::PoseMethod::Iterative, 1.0, frames, runs,
-                           pose::OneEuroOptions{mc, beta, 1.0});
+    if (m != pose::PoseMethod::Iterative)
+      velocity_rows(scene, file, camera, k, m, 1.0, frames, runs, two);
   std::printf("\n");
   chain_cost(scene, camera, k, frames);
   return 0;

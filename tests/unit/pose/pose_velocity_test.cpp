@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
+#include <random>
+#include <vector>
 
 #include "cube_points.h"
 #include "pose/euler.h"
@@ -38,11 +41,15 @@ PoseVelocityOptions mode(AngularVelocityMode m) {
 
 TEST(PoseVelocity, MatchesTheCubeTruth) {
   const Cube cube;
-  PoseVelocityEstimator v;
+  PoseVelocityOptions two;
+  two.window_frames = 2;  // the two-pose difference: the chord over the rounded PTS
+  PoseVelocityEstimator v(two), fit;
   for (int f = 0; f < 90; ++f) {
     const auto truth = cube.truth(f);
     const PoseVelocity &out = v.update(truth.rotation, truth.translation_m, cube.scene.pts_ns(f));
+    const PoseVelocity &lf = fit.update(truth.rotation, truth.translation_m, cube.scene.pts_ns(f));
     expect_finite(out);
+    expect_finite(lf);
     if (f == 0) {
       EXPECT_EQ(out.status, VelocityStatus::NoPrevious);
       EXPECT_EQ(out.linear_m_s, cv::Vec3d(0, 0, 0));
@@ -53,6 +60,14 @@ TEST(PoseVelocity, MatchesTheCubeTruth) {
     const double dt_ratio = (1e9 / 30.0) / double(out.dt_ns);
     EXPECT_LT(cv::norm(out.linear_m_s - truth.linear_velocity_m_s * dt_ratio), 1e-9);  // eq. (32)
     EXPECT_LT(cv::norm(out.angular_rad_s - truth.angular_velocity_rad_s * dt_ratio), 1e-9);
+    // The local fit (the default) is exact for the cube's constant ω and V,
+    // up to the PTS' rounding to ns (~3e-8 of a frame).
+    ASSERT_TRUE(lf.valid());
+    EXPECT_EQ(lf.n_fitted, std::min(f + 1, 10)) << f;
+    EXPECT_LT(cv::norm(lf.linear_m_s - truth.linear_velocity_m_s),
+              1e-7 * cv::norm(truth.linear_velocity_m_s));
+    EXPECT_LT(cv::norm(lf.angular_rad_s - truth.angular_velocity_rad_s),
+              1e-7 * cv::norm(truth.angular_velocity_rad_s));
   }
 }
 
@@ -201,4 +216,179 @@ TEST(PoseVelocity, HalfTurnPerFrameIsFinite) {
   expect_finite(out);
   EXPECT_NEAR(out.rotation_angle_rad, kPi, 1e-9);
   EXPECT_NEAR(cv::norm(out.angular_rad_s), kPi / (kFrameNs * 1e-9), 1e-6);
+}
+
+// --- the local fit (README.md, "Velocity you can feel") ----------------------
+
+namespace {
+
+// A known, varying motion: R(t) = exp(φ(t)·u)·exp(ω0·t)·R0 with
+// φ = a·sin(2π f t), so ω(t) = φ'(t)·u + exp(φ(t)·u)·ω0 exactly; T(t) swings
+// the same way, V(t) = V0 + b·2πf·cos(2π f t)·x̂.
+struct Swing {
+  cv::Vec3d w0{0.1, 0.2, 0.1}, u = cv::normalize(cv::Vec3d(1, 0, -1)), v0{0.01, 0, 0.03};
+  double a = 0.04, b = 0.006, f_hz = 1.0;
+  cv::Matx33d r0 = active({0.3, -0.2, 0.1});
+  cv::Matx33d rotation(double t) const {
+    return active(u * (a * std::sin(2 * kPi * f_hz * t))) * active(w0 * t) * r0;
+  }
+  cv::Vec3d translation(double t) const {
+    return cv::Vec3d(0, 0, 0.45) + v0 * t + cv::Vec3d(b * std::sin(2 * kPi * f_hz * t), 0, 0);
+  }
+  cv::Vec3d w(double t) const {
+    const double ph = 2 * kPi * f_hz * t;
+    return u * (a * 2 * kPi * f_hz * std::cos(ph)) + active(u * (a * std::sin(ph))) * w0;
+  }
+  cv::Vec3d v(double t) const {
+    return v0 + cv::Vec3d(b * 2 * kPi * f_hz * std::cos(2 * kPi * f_hz * t), 0, 0);
+  }
+};
+
+struct Measured {
+  double w_rms = 0, v_rms = 0;  // error against the truth delayed by the lag
+  double w_lag = 0, v_lag = 0;  // frames: the delay that best aligns estimate and truth
+};
+
+// Feeds 600 frames at 30 fps of the swing with rotation noise σ_r (rad per
+// axis) and translation noise σ_t (m) through the estimator.
+Measured run_swing(const PoseVelocityOptions &o, double sigma_r, double sigma_t, unsigned seed,
+                   bool swing = true) {
+  Swing s;
+  if (!swing) s.a = s.b = 0.0;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> nr(0.0, sigma_r), nt(0.0, sigma_t);
+  PoseVelocityEstimator est(o);
+  constexpr int kLags = 41;  // 0..4 frames, 0.1 steps
+  std::vector<double> ew(kLags, 0.0), ev(kLags, 0.0);
+  int n = 0;
+  for (int k = 0; k < 600; ++k) {
+    const double t = k / 30.0;
+    const cv::Matx33d r = active(cv::Vec3d(nr(rng), nr(rng), nr(rng))) * s.rotation(t);
+    const cv::Vec3d p = s.translation(t) + cv::Vec3d(nt(rng), nt(rng), nt(rng));
+    const PoseVelocity &out = est.update(r, p, int64_t(std::llround(t * 1e9)));
+    expect_finite(out);
+    if (k < 40) continue;
+    EXPECT_TRUE(out.valid());
+    ++n;
+    for (int d = 0; d < kLags; ++d) {
+      ew[size_t(d)] += std::pow(cv::norm(out.angular_rad_s - s.w(t - 0.1 * d / 30.0)), 2);
+      ev[size_t(d)] += std::pow(cv::norm(out.linear_m_s - s.v(t - 0.1 * d / 30.0)), 2);
+    }
+  }
+  Measured m;
+  const auto iw = std::min_element(ew.begin(), ew.end()),
+             iv = std::min_element(ev.begin(), ev.end());
+  m.w_lag = 0.1 * double(iw - ew.begin());
+  m.v_lag = 0.1 * double(iv - ev.begin());
+  m.w_rms = std::sqrt(*iw / n);
+  m.v_rms = std::sqrt(*iv / n);
+  return m;
+}
+
+PoseVelocityOptions window(int n, double lag) {
+  PoseVelocityOptions o;
+  o.window_frames = n;
+  o.lag_frames = lag;
+  return o;
+}
+
+}  // namespace
+
+TEST(PoseVelocityFit, LagOfTheFitOnAVaryingTurn) {
+  // Without noise, the lag is the one the README derives: the difference is
+  // the chord, half a frame late; the quadratic fit over 10 poses read 1.5
+  // frames back is 1.75 frames late at 1 Hz (1.5 for slower motion), and
+  // the line over 5 poses is (5 − 1)/2 = 2 frames late at every frequency.
+  const Measured diff = run_swing(window(2, 0), 0, 0, 1);
+  EXPECT_NEAR(diff.w_lag, 0.5, 0.11);
+  EXPECT_NEAR(diff.v_lag, 0.5, 0.11);
+  const Measured fit = run_swing(PoseVelocityOptions(), 0, 0, 1);
+  EXPECT_NEAR(fit.w_lag, 1.75, 0.11);
+  EXPECT_NEAR(fit.v_lag, 1.75, 0.11);
+  const Measured line = run_swing(window(5, 2.0), 0, 0, 1);
+  EXPECT_NEAR(line.w_lag, 2.0, 0.11);
+  EXPECT_NEAR(line.v_lag, 2.0, 0.11);
+  // Once delayed, the fit follows the swing (amplitude a·2π = 0.25 rad/s)
+  // to its gain at 1 Hz, 1.07 (the README; and the lag found to 0.1 frame).
+  const double swing_rad_s = Swing().a * 2 * kPi;
+  EXPECT_LT(fit.w_rms, 0.08 * swing_rad_s / std::sqrt(2.0));
+  EXPECT_GT(fit.w_rms, 0.03 * swing_rad_s / std::sqrt(2.0));
+  EXPECT_LT(line.w_rms, 0.03 * swing_rad_s / std::sqrt(2.0));  // gain 0.975
+}
+
+TEST(PoseVelocityFit, NoiseOfTheFitAgainstTheDifference) {
+  // Pose noise σ = 2 mrad per axis and 0.2 mm: the difference's error is
+  // √2·σ/Δt per component; the default fit's is 0.200 of it (README.md),
+  // the line over 5 poses 0.224 of it. Over 4 seeds, on constant rates (on
+  // the swing the fit's gain adds its part, checked above and below).
+  double d_w = 0, d_v = 0, f_w = 0, f_v = 0, l_w = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const Measured d = run_swing(window(2, 0), 2e-3, 2e-4, seed, false);
+    const Measured f = run_swing(PoseVelocityOptions(), 2e-3, 2e-4, seed, false);
+    const Measured l = run_swing(window(5, 2.0), 2e-3, 2e-4, seed, false);
+    d_w += d.w_rms, d_v += d.v_rms, f_w += f.w_rms, f_v += f.v_rms, l_w += l.w_rms;
+    // With the noise, on the swing: still ≤ 2 frames late, error ≤ 1/4 of the difference's.
+    const Measured ds = run_swing(window(2, 0), 2e-3, 2e-4, seed);
+    const Measured fs = run_swing(PoseVelocityOptions(), 2e-3, 2e-4, seed);
+    EXPECT_LE(fs.w_lag, 2.0);
+    EXPECT_LE(fs.v_lag, 2.0);
+    EXPECT_LT(fs.w_rms, 0.25 * ds.w_rms);
+    EXPECT_LT(fs.v_rms, 0.3 * ds.v_rms);
+  }
+  const double expected = std::sqrt(3.0 * 2.0) * 2e-3 * 30.0;  // 3 axes of √2·σ/Δt
+  EXPECT_NEAR(d_w / 4, expected, 0.1 * expected);
+  EXPECT_NEAR(f_w / d_w, 0.200, 0.03);
+  EXPECT_NEAR(f_v / d_v, 0.200, 0.03);
+  EXPECT_NEAR(l_w / d_w, 0.224, 0.03);
+}
+
+TEST(PoseVelocityFit, ExactForConstantRatesWithJitteredTimesAndFastTurns) {
+  // Constant ω and V: the fit is exact whatever the frame times (jittered
+  // PTS, a dropped frame) and however fast the turn (at 20 rad/s ten poses
+  // span 6 rad: the log map would wrap, the window shortens instead).
+  for (const double rate : {0.5, 20.0}) {
+    const cv::Vec3d w = cv::normalize(cv::Vec3d(0.3, -1, 0.4)) * rate, v(0.1, -0.05, 0.2);
+    PoseVelocityEstimator est;
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int64_t> jitter(-4000000, 4000000);
+    int max_fitted = 0;
+    for (int k = 0; k < 40; ++k) {
+      if (k == 17) continue;  // a dropped frame
+      const int64_t t_ns = k * kFrameNs + jitter(rng);
+      const double t = t_ns * 1e-9;
+      const PoseVelocity &out =
+          est.update(active(w * t) * active({0.2, 0.1, 0}), cv::Vec3d(0, 0, 0.5) + v * t, t_ns);
+      if (k == 0) continue;
+      ASSERT_TRUE(out.valid());
+      max_fitted = std::max(max_fitted, out.n_fitted);
+      EXPECT_LT(cv::norm(out.angular_rad_s - w), 1e-6 * rate) << rate << " frame " << k;
+      EXPECT_LT(cv::norm(out.linear_m_s - v), 1e-6) << rate << " frame " << k;
+    }
+    EXPECT_EQ(max_fitted, rate < 1 ? 10 : 4) << rate;  // 2.5 rad / (20 rad/s · 33 ms) + 1
+  }
+}
+
+TEST(PoseVelocityFit, RestartsAfterAGapAndEulerModeFitsToo) {
+  PoseVelocityEstimator est;
+  const cv::Vec3d w(0, 0.3, 0);
+  for (int k = 0; k < 12; ++k) est.update(active(w * (k / 30.0)), cv::Vec3d(0, 0, 1), k * kFrameNs);
+  EXPECT_EQ(est.last().n_fitted, 10);
+  EXPECT_EQ(est.update(cv::Matx33d::eye(), cv::Vec3d(0, 0, 1), 12 * kFrameNs + 600000000).status,
+            VelocityStatus::GapTooLong);
+  const PoseVelocity &after =
+      est.update(active(w * (1 / 30.0)), cv::Vec3d(0, 0, 1), 13 * kFrameNs + 600000000);
+  ASSERT_TRUE(after.valid());
+  EXPECT_EQ(after.n_fitted, 2);  // nothing from before the gap
+  EXPECT_LT(cv::norm(after.angular_rad_s - w), 1e-6);
+  // Near the identity the Euler mode's fit agrees with the log map's.
+  PoseVelocityEstimator rel, eul(mode(AngularVelocityMode::EulerDifference));
+  const cv::Vec3d w2(0.2, 0.1, -0.3);
+  for (int k = 0; k < 12; ++k) {
+    const cv::Matx33d r = active(w2 * (k * 1e-3));
+    rel.update(r, cv::Vec3d(0, 0, 1), k * kFrameNs);
+    eul.update(r, cv::Vec3d(0, 0, 1), k * kFrameNs);
+  }
+  EXPECT_EQ(eul.last().n_fitted, 10);
+  EXPECT_LT(cv::norm(eul.last().angular_rad_s - rel.last().angular_rad_s),
+            2e-3 * cv::norm(rel.last().angular_rad_s));
 }
