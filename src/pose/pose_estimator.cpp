@@ -71,10 +71,48 @@ void PoseEstimator::reset() {
   ippe_cost_ours_ = ippe_cost_other_ = 0.0;
   have_previous2_ = false;
   consecutive_jumps_ = 0;
+  n_history_ = 0;
   estimate_ = PoseEstimate();
 }
 
+// The rotation the last accepted ones continue to this frame: the slope of a
+// least-squares line through log(R_k·R_newestᵀ) against the frame index k
+// (a constant angular velocity, src/pose/README.md "Outliers, continuity"),
+// carried from the newest over the frames since. The newest alone when
+// there are fewer than 3.
+constexpr int64_t kMaxExtrapolationFrames = 15;
+constexpr double kPredictionSigmaRad = 5.0 / 57.29577951308232;
+
+cv::Matx33d PoseEstimator::predicted_rotation() const {
+  const cv::Matx33d &newest = history_rotation_[history_head_];
+  const int64_t f0 = history_frame_[history_head_];
+  if (n_history_ < 3 || frame_index_ - f0 > kMaxExtrapolationFrames) return previous_rotation_;
+  cv::Vec3d y[kHistory];
+  double tau[kHistory], mean = 0.0;
+  for (int a = 0; a < n_history_; ++a) {
+    const int i = (history_head_ + kHistory - a) % kHistory;
+    y[a] = rotation_log(history_rotation_[i] * newest.t());
+    tau[a] = double(history_frame_[i] - f0);
+    mean += tau[a];
+  }
+  mean /= double(n_history_);
+  double den = 0.0;
+  cv::Vec3d num(0, 0, 0), y_mean(0, 0, 0);
+  for (int a = 0; a < n_history_; ++a) {
+    den += (tau[a] - mean) * (tau[a] - mean);
+    num += (tau[a] - mean) * y[a];
+    y_mean += y[a];
+  }
+  if (!(den > 0.0)) return newest;
+  y_mean *= 1.0 / double(n_history_);
+  // The line at this frame: its mean plus its slope, not the newest pose
+  // plus the slope (one noisy or mirrored pose does not steer it).
+  const cv::Vec3d at = y_mean + num * ((double(frame_index_ - f0) - mean) / den);
+  return haptic::rotation_exp(at) * newest;
+}
+
 void PoseEstimator::begin_frame() {
+  ++frame_index_;
   std::fill(used_.begin(), used_.end(), 0);
   frame_model_m_.clear();
   frame_rows_.clear();
@@ -120,6 +158,7 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
       return false;
   }
   cv::Vec3d rvec, tvec;
+  ippe_confident_ = true;
   if (guess) {
     cv::Rodrigues(previous_rotation_, rvec);
     tvec = previous_tvec_m_;
@@ -152,14 +191,17 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
       // frame's residuals cannot (README.md, "Outliers, continuity").
       int nearest = 0;
       double nearest_angle = 1e300;
+      const cv::Matx33d predicted = predicted_rotation();
+      const double m = double(frame_model_m_.size());
+      const double sigma2_frame = std::max(0.01, rms(best) * rms(best));
       for (int i = 0; i < n; ++i) {
         cv::Matx33d r;
         cv::Rodrigues(generic_rvecs_[size_t(i)], r);
-        const double a = cv::norm(rotation_log(r * previous_rotation_.t()));
-        if (a < nearest_angle) nearest_angle = a, nearest = i;
+        const double a = cv::norm(rotation_log(r * predicted.t())) / kPredictionSigmaRad;
+        const double score = a * a + m * rms(i) * rms(i) / sigma2_frame;
+        if (score < nearest_angle) nearest_angle = score, nearest = i;
       }
       const int other = nearest == 0 ? 1 : 0;
-      const double m = double(frame_model_m_.size());
       constexpr double kMemory = 0.8;
       // Once per frame (the outlier gate may solve again on fewer points).
       double ours = ippe_cost_ours_, theirs = ippe_cost_other_;
@@ -176,9 +218,14 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
       }
       ippe_next_ours_ = ours, ippe_next_other_ = theirs;
       ippe_updated_ = true;
+      // Whether this frame's residuals alone would choose the same: only
+      // such poses teach the prediction (README.md, "Outliers, continuity").
+      const int rest = best == 0 ? 1 : 0;
+      ippe_confident_ = m * (rms(rest) * rms(rest) - rms(best) * rms(best)) > 4.0 * sigma2;
     } else {
       ippe_cost_ours_ = ippe_cost_other_ = 0.0;
     }
+    ippe_best_ = best, ippe_n_ = n;
     for (int i = 0; i < 3; ++i) {
       rvec[i] = generic_rvecs_[size_t(best)].at<double>(i);
       tvec[i] = generic_tvecs_[size_t(best)].at<double>(i);
@@ -203,7 +250,50 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
   cv::Rodrigues(rvec, estimate_.rotation);
   estimate_.translation_m = tvec;
   estimate_.method_used = method;
+  if (guess && estimate_.geometry == PointGeometry::Coplanar) check_iterative_branch();
   return true;
+}
+
+// Coplanar points, iterative method: Levenberg-Marquardt from the last pose
+// follows the branch it is on, also the mirror one once it has slid there
+// through a fronto-parallel view, and stays. IPPE's two solutions say which
+// branch this frame is on: when its choice (by prediction and residuals, as
+// for the ippe method) is clear this frame and the LM pose lies nearer the
+// other solution, LM starts again from IPPE's choice (README.md, "Outliers,
+// continuity"). Otherwise the LM pose stands.
+void PoseEstimator::check_iterative_branch() {
+  const cv::Matx33d r_lm = estimate_.rotation;
+  const cv::Vec3d t_lm = estimate_.translation_m;
+  const bool solved = solve_pnp(PoseMethod::Ippe);
+  estimate_.method_used = PoseMethod::Iterative;
+  bool mirrored = false;
+  if (solved && ippe_n_ >= 2 && ippe_confident_) {
+    cv::Matx33d other;
+    cv::Rodrigues(generic_rvecs_[size_t(1 - ippe_best_)], other);
+    mirrored = cv::norm(rotation_log(r_lm * other.t())) <
+               cv::norm(rotation_log(r_lm * estimate_.rotation.t()));
+  }
+  if (!mirrored) {
+    estimate_.rotation = r_lm;
+    estimate_.translation_m = t_lm;
+    estimate_.branch_switch = false;
+    return;
+  }
+  cv::Vec3d rvec, tvec = estimate_.translation_m;
+  cv::Rodrigues(estimate_.rotation, rvec);
+  bool ok = false;
+  try {
+    ok = cv::solvePnP(frame_model_m_, frame_image_px_, camera_matrix_, cv::noArray(), rvec, tvec,
+                      true, cv::SOLVEPNP_ITERATIVE);
+  } catch (const cv::Exception &) {
+    ok = false;
+  }
+  for (int i = 0; i < 3; ++i) ok = ok && std::isfinite(rvec[i]) && std::isfinite(tvec[i]);
+  if (ok) {  // else IPPE's choice itself
+    cv::Rodrigues(rvec, estimate_.rotation);
+    estimate_.translation_m = tvec;
+  }
+  estimate_.branch_switch = true;  // back from the mirror: not a jump
 }
 
 // Which solvers to try, in order, for a method and the points' geometry. The
@@ -482,6 +572,12 @@ const PoseEstimate &PoseEstimator::estimate() {
   previous_rotation_ = e.rotation;  // the iterative method's start, the jump test's reference
   previous_tvec_m_ = e.translation_m;
   have_previous_ = true;
+  if (ippe_confident_) {
+    history_head_ = (history_head_ + 1) % kHistory;
+    history_rotation_[history_head_] = e.rotation;
+    history_frame_[history_head_] = frame_index_;
+    n_history_ = std::min(n_history_ + 1, kHistory);
+  }
   return e;
 }
 

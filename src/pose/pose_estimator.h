@@ -194,6 +194,18 @@ class PoseEstimator {
   double ippe_cost_ours_ = 0.0, ippe_cost_other_ = 0.0;  // px², decayed sums
   double ippe_next_ours_ = 0.0, ippe_next_other_ = 0.0;  // this frame's, if accepted
   bool ippe_updated_ = false;
+  // The last accepted rotations and the frames they were accepted at, a ring
+  // (no allocation): the motion they continue predicts the next rotation,
+  // which picks among IPPE's candidates (README.md, "Outliers, continuity").
+  static constexpr int kHistory = 16;
+  cv::Matx33d history_rotation_[kHistory];
+  int64_t history_frame_[kHistory] = {};
+  int history_head_ = 0, n_history_ = 0;
+  int64_t frame_index_ = 0;
+  bool ippe_confident_ = true;      // this frame's choice was clear from its residuals
+  int ippe_best_ = 0, ippe_n_ = 0;  // IPPE's choice this frame, of how many
+  void check_iterative_branch();
+  cv::Matx33d predicted_rotation() const;
 };
 
 }  // namespace haptic::pose

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -171,6 +173,125 @@ TEST(Continuity, CoplanarModelNeverFlipsOverALongClip) {
     EXPECT_LT(not_valid, frames / 100) << pose_method_name(meth);
     if (meth == PoseMethod::Ippe) {
       EXPECT_GT(lowest_error_flips, 10);  // the clip is ambiguous
+    }
+  }
+}
+
+// A face of 5×5 points swinging ±34° about an axis near y, so that it
+// crosses the fronto-parallel view (where IPPE's two solutions meet) twice
+// per swing, with σ = 1 px. Per clip: the worst rotation error (deg), the
+// frames over 15° and the longest run of them, the refused frames, and what
+// the candidates allowed: the worst over frames of the better candidate's
+// error, and the frames where IPPE's lower-error candidate is over 15° off.
+struct Face {
+  double edge_m, distance_m;
+};
+
+struct CrossingResult {
+  double worst_deg = 0, floor_deg = 0;
+  int over_15 = 0, longest = 0, not_valid = 0, crossings = 0, lowest_error_over_15 = 0;
+};
+
+CrossingResult run_crossing(const Face &face, PoseMethod method, double swing_hz, unsigned seed,
+                            int frames) {
+  std::vector<cv::Point3d> model;
+  const double step = face.edge_m / 4;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) model.emplace_back(step * (i - 2), step * (j - 2), 0.0);
+  const cv::Matx33d k(576, 0, 319.5, 0, 576, 239.5, 0, 0, 1);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  PoseEstimatorOptions o;
+  o.method = method;
+  PoseEstimator est(model, camera_of(k), o);
+  CrossingResult out;
+  std::vector<cv::Point2d> px(model.size());
+  std::vector<cv::Mat> rv, tv;
+  cv::Mat errs;
+  double previous_ty = 0;
+  int run = 0;
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / 30.0;
+    const double ty = 0.6 * std::sin(2 * kPi * swing_hz * t + 0.3);
+    const cv::Matx33d r = rot(0.08 * std::sin(0.9 * t + 0.1 * seed), ty, 0.1);
+    if (f > 0 && (ty > 0) != (previous_ty > 0)) ++out.crossings;
+    previous_ty = ty;
+    const cv::Vec3d tr(0.02 * std::sin(0.3 * t), 0.01, face.distance_m);
+    for (size_t i = 0; i < model.size(); ++i)
+      px[i] = project(k, r, tr, model[i]) + cv::Point2d(noise(rng), noise(rng));
+    est.begin_frame();
+    for (size_t i = 0; i < model.size(); ++i) est.add_point(int(i), px[i]);
+    const PoseEstimate &e = est.estimate();
+    const int n = cv::solvePnPGeneric(model, px, k, cv::noArray(), rv, tv, false, cv::SOLVEPNP_IPPE,
+                                      cv::noArray(), cv::noArray(), errs);
+    double better = 1e9;
+    int lowest = 0;
+    for (int i = 0; i < n; ++i) {
+      cv::Matx33d ri;
+      cv::Rodrigues(rv[size_t(i)], ri);
+      better = std::min(better, rotation_error_deg(ri, r));
+      if (errs.at<double>(i) < errs.at<double>(lowest)) lowest = i;
+    }
+    cv::Matx33d rl;
+    cv::Rodrigues(rv[size_t(lowest)], rl);
+    out.lowest_error_over_15 += rotation_error_deg(rl, r) > 15.0;
+    out.floor_deg = std::max(out.floor_deg, better);
+    if (!e.valid()) {
+      ++out.not_valid;
+      continue;
+    }
+    const double err = rotation_error_deg(e.rotation, r);
+    out.worst_deg = std::max(out.worst_deg, err);
+    out.over_15 += err > 15.0;
+    run = err > 15.0 ? run + 1 : 0;
+    out.longest = std::max(out.longest, run);
+  }
+  return out;
+}
+
+// The cube's face (10 cm at 0.45 m, 128 px wide): there the better of IPPE's
+// two candidates is never more than ~11° off, so which one is taken decides
+// whether a frame is over 15°. 20 s per clip, a slow and a fast swing
+// (1.2 and 2.2 °/frame through the crossing), five noise seeds.
+TEST(Continuity, AFaceCrossingFrontoParallelStaysWithin15Degrees) {
+  const Face face{0.10, 0.45};
+  for (const PoseMethod meth : {PoseMethod::Ippe, PoseMethod::Posit, PoseMethod::Iterative}) {
+    for (const double hz : {0.1, 0.3}) {
+      double worst = 0;
+      for (unsigned seed = 1; seed <= 5; ++seed) {
+        const CrossingResult c = run_crossing(face, meth, hz, seed, 600);
+        const std::string what = std::string(pose_method_name(meth)) + " at " + std::to_string(hz) +
+                                 " Hz, seed " + std::to_string(seed);
+        EXPECT_EQ(c.crossings, int(hz * 40)) << what;
+        EXPECT_LT(c.floor_deg, 12.0) << what;  // the candidates allow it
+        EXPECT_EQ(c.over_15, 0) << what << ": worst " << c.worst_deg << "°";
+        EXPECT_EQ(c.not_valid, 0) << what;
+        worst = std::max(worst, c.worst_deg);
+      }
+      std::printf("%-9s %.1f Hz: worst %.1f° over 5 seeds\n", pose_method_name(meth), hz, worst);
+    }
+  }
+}
+
+// A smaller face (6 cm at 0.6 m, 58 px): the better candidate itself is up
+// to ~17° off near the crossing, so frames over 15° remain; what must not
+// happen is staying on the mirror (the iterative method did, from the last
+// pose, for hundreds of frames).
+TEST(Continuity, ASmallFaceNeverStaysOnTheMirror) {
+  const Face face{0.06, 0.6};
+  for (const PoseMethod meth : {PoseMethod::Ippe, PoseMethod::Iterative}) {
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      const CrossingResult c = run_crossing(face, meth, 0.1, seed, 600);
+      EXPECT_LE(c.longest, 15) << pose_method_name(meth) << " seed " << seed;
+      EXPECT_LT(c.worst_deg, 40.0) << pose_method_name(meth) << " seed " << seed;
+      EXPECT_LT(c.over_15, 40) << pose_method_name(meth) << " seed " << seed;
+      // There IPPE's lower-error candidate alone is wrong more often.
+      EXPECT_GT(c.lowest_error_over_15, c.over_15) << pose_method_name(meth) << " seed " << seed;
+      std::printf(
+          "%-9s seed %u: worst %.1f°, %d frames over 15° (longest %d), better candidate "
+          "≤ %.1f°, lower-error candidate %d frames over 15°\n",
+          pose_method_name(meth), seed, c.worst_deg, c.over_15, c.longest, c.floor_deg,
+          c.lowest_error_over_15);
     }
   }
 }
