@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include <opencv2/core/utility.hpp>
@@ -298,6 +299,74 @@ void velocity_rows(const synth::SceneRenderer &scene, const synth::CubeModelFile
   }
 }
 
+// A coplanar model: the cube's face alone (5×5 points, 10 cm at 0.45 m)
+// swinging ±34° about an axis near y at 0.1 and 0.3 Hz, through the
+// fronto-parallel view where IPPE's two solutions meet, σ = 1 px, 20 s,
+// five seeds. Prints per method the worst rotation error, the frames over
+// 15° and refused, and the worst error of the better of IPPE's candidates
+// (what any choice between them could reach).
+void coplanar_rows(const char *label, double edge_m, double distance_m) {
+  std::vector<cv::Point3d> model;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) model.emplace_back(edge_m / 4 * (i - 2), edge_m / 4 * (j - 2), 0.0);
+  const cv::Matx33d k(576, 0, 319.5, 0, 576, 239.5, 0, 0, 1);
+  pose::CameraIntrinsics cam;
+  cam.fx_px = cam.fy_px = 576;
+  cam.principal_point_px = {319.5, 239.5};
+  for (const pose::PoseMethod m :
+       {pose::PoseMethod::Iterative, pose::PoseMethod::Ippe, pose::PoseMethod::Posit}) {
+    double worst = 0, floor_deg = 0;
+    int over = 0, refused = 0, frames = 0;
+    for (const double hz : {0.1, 0.3}) {
+      for (unsigned seed = 1; seed <= 5; ++seed) {
+        std::mt19937 rng(seed);
+        std::normal_distribution<double> noise(0.0, 1.0);
+        pose::PoseEstimatorOptions o;
+        o.method = m;
+        pose::PoseEstimator est(model, cam, o);
+        std::vector<cv::Point2d> px(model.size());
+        std::vector<cv::Mat> rv, tv;
+        for (int f = 0; f < 600; ++f, ++frames) {
+          const double t = f / 30.0;
+          const cv::Matx33d r =
+              haptic::rotation_exp({0, 0, 0.1}) *
+              haptic::rotation_exp({0, 0.6 * std::sin(2 * M_PI * hz * t + 0.3), 0}) *
+              haptic::rotation_exp({0.08 * std::sin(0.9 * t + 0.1 * seed), 0, 0});
+          synth::PoseTruth truth;
+          truth.rotation = r;
+          truth.translation_m = cv::Vec3d(0.02 * std::sin(0.3 * t), 0.01, distance_m);
+          est.begin_frame();
+          for (size_t i = 0; i < model.size(); ++i) {
+            px[i] = project(k, truth, model[i]) + cv::Point2d(noise(rng), noise(rng));
+            est.add_point(int(i), px[i]);
+          }
+          const pose::PoseEstimate &e = est.estimate();
+          const int n =
+              cv::solvePnPGeneric(model, px, k, cv::noArray(), rv, tv, false, cv::SOLVEPNP_IPPE);
+          double better = 1e9;
+          for (int i = 0; i < n; ++i) {
+            cv::Matx33d ri;
+            cv::Rodrigues(rv[size_t(i)], ri);
+            better = std::min(better, cv::norm(pose::rotation_log(ri * r.t())) * kDeg);
+          }
+          floor_deg = std::max(floor_deg, better);
+          if (!e.valid()) {
+            ++refused;
+            continue;
+          }
+          const double err = cv::norm(pose::rotation_log(e.rotation * r.t())) * kDeg;
+          worst = std::max(worst, err);
+          over += err > 15.0;
+        }
+      }
+    }
+    std::printf(
+        "coplanar %s, %-9s: worst rotation error %.1f°, %d of %d frames over 15°, %d refused "
+        "(the better IPPE candidate: worst %.1f°)\n",
+        label, pose::pose_method_name(m), worst, over, frames, refused, floor_deg);
+  }
+}
+
 // ~170 points on the cube's faces seen in frame 0, tracked by LK through the
 // rendered 640×480 frames, posed, gated, re-acquired and filtered per frame
 // on one thread: the 6DOF chain's own cost (render excluded, as decode is).
@@ -478,6 +547,9 @@ int main(int argc, char **argv) {
   for (const pose::PoseMethod m : methods)
     if (m != pose::PoseMethod::Iterative)
       velocity_rows(scene, file, camera, k, m, 1.0, frames, runs, two);
+  std::printf("\n");
+  coplanar_rows("face 10 cm at 0.45 m", 0.10, 0.45);
+  coplanar_rows("face 6 cm at 0.6 m", 0.06, 0.6);
   std::printf("\n");
   chain_cost(scene, camera, k, frames);
   return 0;
