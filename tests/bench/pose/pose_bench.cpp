@@ -395,8 +395,7 @@ void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics 
   o.method = pose::PoseMethod::Iterative;
   pose::PoseEstimator est(model, camera, o);
   pose::TrackReacquirer rq(model.size());
-  pose::PoseVelocityEstimator vel;
-  pose::OneEuroFilter3 lin, ang;
+  pose::PoseVelocityEstimator vel;  // the default: the local fit, no 1€ stage
   std::vector<cv::Mat> gray(static_cast<size_t>(frames));
   for (int f = 0; f < frames; ++f) scene.render_gray(f, gray[size_t(f)]);
   std::vector<cv::Point2f> p0, p1;
@@ -421,11 +420,7 @@ void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics 
     const pose::PoseEstimate &e = est.estimate();
     rq.end_frame(est);
     if (e.valid()) {
-      const pose::PoseVelocity &v = vel.update(e.rotation, e.translation_m, scene.pts_ns(f));
-      if (v.valid()) {
-        lin.filter(v.linear_m_s, 1e-9 * double(v.dt_ns));
-        ang.filter(v.angular_rad_s, 1e-9 * double(v.dt_ns));
-      }
+      vel.update(e.rotation, e.translation_m, scene.pts_ns(f));
     }
     const auto b = std::chrono::steady_clock::now();
     if (f > 0) us.add(std::chrono::duration<double, std::micro>(b - a).count());
@@ -434,7 +429,7 @@ void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics 
     reacq += rq.reacquired_this_frame();
   }
   std::printf(
-      "chain (LK + gate + re-acquire + iterative + 1€), %zu points, 640×480, one thread: "
+      "chain (LK + gate + re-acquire + iterative + velocity fit), %zu points, 640×480, one thread: "
       "%.2f ms/frame median, %.2f p95; %d rejected, %d re-acquired over %d frames\n",
       model.size(), us.median() / 1000.0, us.p95() / 1000.0, lost, reacq, frames);
 }
