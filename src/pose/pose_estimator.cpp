@@ -181,16 +181,18 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
     for (int i = 1; i < n; ++i)
       if (rms(i) < rms(best)) best = i;
     if (have_previous_ && n >= 2) {
-      // Two hypotheses: ours, the solution nearest the last pose, and the
-      // other one. Their sums of squared residuals are accumulated with a
-      // ~5-frame memory (0.8 a frame: the best of 0.7, 0.8, 0.9 on a planar
-      // clip, README.md); we switch to the other only when it has been
-      // better by more than 9σ² (σ² from this frame's better one). Near a
-      // fronto-parallel view the two cross and either may follow on: the
-      // accumulated evidence then decides within a few frames, where one
-      // frame's residuals cannot (README.md, "Outliers, continuity").
-      int nearest = 0;
-      double nearest_angle = 1e300;
+      // Two hypotheses: ours and the other one. Ours is the candidate that
+      // best fits both the motion so far (its angle from the rotation the
+      // last clearly chosen poses predict, over 5°, squared) and this
+      // frame's points (its squared residuals over σ²): through a
+      // fronto-parallel view, where the two candidates meet and their
+      // residuals cannot tell them apart, the object keeps turning the way
+      // it turned, the mirror turns back. Their sums of squared residuals
+      // are accumulated with a ~5-frame memory (0.8 a frame); we switch to
+      // the other when it has been better by more than 9σ² (σ² from this
+      // frame's better one). README.md, "Outliers, continuity".
+      int nearest = 0, nearest_previous = 0;
+      double nearest_score = 1e300, previous_angle = 1e300;
       const cv::Matx33d predicted = predicted_rotation();
       const double m = double(frame_model_m_.size());
       const double sigma2_frame = std::max(0.01, rms(best) * rms(best));
@@ -199,7 +201,9 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
         cv::Rodrigues(generic_rvecs_[size_t(i)], r);
         const double a = cv::norm(rotation_log(r * predicted.t())) / kPredictionSigmaRad;
         const double score = a * a + m * rms(i) * rms(i) / sigma2_frame;
-        if (score < nearest_angle) nearest_angle = score, nearest = i;
+        if (score < nearest_score) nearest_score = score, nearest = i;
+        const double p = cv::norm(rotation_log(r * previous_rotation_.t()));
+        if (p < previous_angle) previous_angle = p, nearest_previous = i;
       }
       const int other = nearest == 0 ? 1 : 0;
       constexpr double kMemory = 0.8;
@@ -216,6 +220,9 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
         std::swap(ours, theirs);
         estimate_.branch_switch = true;
       }
+      // Leaving the branch of the last pose for the other is a switch
+      // between the two solutions, not a jump.
+      if (best != nearest_previous) estimate_.branch_switch = true;
       ippe_next_ours_ = ours, ippe_next_other_ = theirs;
       ippe_updated_ = true;
       // Whether this frame's residuals alone would choose the same: only

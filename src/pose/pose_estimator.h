@@ -31,9 +31,13 @@
 // names the others.
 //
 // Continuity: IPPE's two solutions (cv::solvePnPGeneric) are both kept and
-// the one nearest the previous pose is taken, unless the other one's
-// residuals have been clearly lower over the last frames (planar models
-// otherwise flip to the mirror pose). A pose that turns more than max_rotation_jump_rad, or
+// the one that best fits the rotation predicted by the last clearly chosen
+// poses (a constant angular velocity) and this frame's residuals is taken,
+// unless the other one's residuals have been clearly lower over the last
+// frames (planar models otherwise flip to the mirror pose through a
+// fronto-parallel view). The iterative method on coplanar points starts
+// again from IPPE's choice when it has slid onto the other solution. A pose
+// that turns more than max_rotation_jump_rad, or
 // moves more than max_translation_jump_ratio of its distance, from the last
 // accepted pose is not returned (status Jumped) unless jump_relock_frames
 // frames in a row say so: then it is the object, not a flip, and accepted.

@@ -165,9 +165,10 @@ TEST(Continuity, CoplanarModelNeverFlipsOverALongClip) {
     // mirror may be taken there (errors up to ~35°), never for longer than
     // 10 frames (1/3 s) and never kept, where the lower-error choice alone
     // flips back and forth all through the clip.
-    std::printf("%-6s: worst %.1f°, %d of %d frames over 15° (longest %d), %d refused; IPPE's "
-                "lower-error candidate alone: %d flips\n",
-                pose_method_name(meth), worst, over, frames, longest, not_valid, lowest_error_flips);
+    std::printf(
+        "%-6s: worst %.1f°, %d of %d frames over 15° (longest %d), %d refused; IPPE's "
+        "lower-error candidate alone: %d flips\n",
+        pose_method_name(meth), worst, over, frames, longest, not_valid, lowest_error_flips);
     EXPECT_LE(longest, 10) << pose_method_name(meth);
     EXPECT_LT(over, frames / 50) << pose_method_name(meth);
     EXPECT_LT(worst, 45.0) << pose_method_name(meth) << ": worst at frame " << worst_frame << ", "
