@@ -31,9 +31,13 @@
 // names the others.
 //
 // Continuity: IPPE's two solutions (cv::solvePnPGeneric) are both kept and
-// the one nearest the previous pose is taken, unless the other one's
-// residuals have been clearly lower over the last frames (planar models
-// otherwise flip to the mirror pose). A pose that turns more than max_rotation_jump_rad, or
+// the one that best fits the rotation predicted by the last clearly chosen
+// poses (a constant angular velocity) and this frame's residuals is taken,
+// unless the other one's residuals have been clearly lower over the last
+// frames (planar models otherwise flip to the mirror pose through a
+// fronto-parallel view). The iterative method on coplanar points starts
+// again from IPPE's choice when it has slid onto the other solution. A pose
+// that turns more than max_rotation_jump_rad, or
 // moves more than max_translation_jump_ratio of its distance, from the last
 // accepted pose is not returned (status Jumped) unless jump_relock_frames
 // frames in a row say so: then it is the object, not a flip, and accepted.
@@ -194,6 +198,18 @@ class PoseEstimator {
   double ippe_cost_ours_ = 0.0, ippe_cost_other_ = 0.0;  // px², decayed sums
   double ippe_next_ours_ = 0.0, ippe_next_other_ = 0.0;  // this frame's, if accepted
   bool ippe_updated_ = false;
+  // The last accepted rotations and the frames they were accepted at, a ring
+  // (no allocation): the motion they continue predicts the next rotation,
+  // which picks among IPPE's candidates (README.md, "Outliers, continuity").
+  static constexpr int kHistory = 16;
+  cv::Matx33d history_rotation_[kHistory];
+  int64_t history_frame_[kHistory] = {};
+  int history_head_ = 0, n_history_ = 0;
+  int64_t frame_index_ = 0;
+  bool ippe_confident_ = true;      // this frame's choice was clear from its residuals
+  int ippe_best_ = 0, ippe_n_ = 0;  // IPPE's choice this frame, of how many
+  void check_iterative_branch();
+  cv::Matx33d predicted_rotation() const;
 };
 
 }  // namespace haptic::pose
