@@ -101,6 +101,7 @@ enum {
   PROP_LINEAR_BETA,
   PROP_ANGULAR_MIN_CUTOFF,
   PROP_ANGULAR_BETA,
+  PROP_ANCHOR_PERIOD,
 };
 
 constexpr double kLinearMinCutoffHz = 2.0, kLinearBeta = 1.0;    // Hz, Hz·s²/m
@@ -115,6 +116,9 @@ struct PositPoseSettings {
   double focal_length_px = 0.0;
   double principal_point_x_px = -1.0, principal_point_y_px = -1.0;
   bool reacquire = true;
+  // Re-anchoring on the seed frame (src/pose/README.md, "Anchoring"): each
+  // fed point every this many frames (0: off).
+  int anchor_period_frames = pose::ReacquireOptions().anchor_period_frames;
   // The 1€ filters on the velocity (src/pose/one_euro_filter.h); defaults
   // measured on the generated cube, src/pose/README.md "Velocity you can feel".
   pose::OneEuroOptions linear_filter{kLinearMinCutoffHz, kLinearBeta, 1.0};
@@ -292,6 +296,9 @@ static void gst_posit_pose_set_property(GObject *object, guint prop_id, const GV
     case PROP_ANGULAR_BETA:
       s.angular_filter.beta = g_value_get_double(value);
       break;
+    case PROP_ANCHOR_PERIOD:
+      s.anchor_period_frames = g_value_get_int(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
@@ -345,6 +352,9 @@ static void gst_posit_pose_get_property(GObject *object, guint prop_id, GValue *
       break;
     case PROP_ANGULAR_BETA:
       g_value_set_double(value, s.angular_filter.beta);
+      break;
+    case PROP_ANCHOR_PERIOD:
+      g_value_set_int(value, s.anchor_period_frames);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -483,30 +493,44 @@ static guint add_points(PositPoseState *st, const GstHapticTracksMeta *tracks) {
   return unknown_ids;
 }
 
-/* The gate's verdicts into the tracks meta: lost rows LOST, re-acquired rows
- * at their own position (TRACKED), appended when featuretrack no longer
- * lists them. */
+/* One model row into a track of the meta, the one place that does: a lost
+ * row LOST; a re-acquired row at its own position (TRACKED); an upstream row
+ * moved by the anchoring's correction (the position that fed the pose). */
+static void write_row(const pose::TrackReacquirer &rq, size_t row, GstHapticTrack *t) {
+  const int r = static_cast<int>(row);
+  switch (rq.state(r)) {
+    case pose::RowState::Lost:
+      t->status = GST_HAPTIC_TRACK_LOST;
+      break;
+    case pose::RowState::Own: {
+      const cv::Point2d &p = rq.own_position_px(r);
+      const cv::Point2d &q = rq.previous_own_position_px(r);
+      t->x = static_cast<gfloat>(p.x), t->y = static_cast<gfloat>(p.y);
+      t->prev_x = static_cast<gfloat>(q.x), t->prev_y = static_cast<gfloat>(q.y);
+      t->status = GST_HAPTIC_TRACK_TRACKED;
+      break;
+    }
+    case pose::RowState::Upstream: {
+      const cv::Point2d &o = rq.offset_px(r);
+      t->x += static_cast<gfloat>(o.x), t->y += static_cast<gfloat>(o.y);
+      t->prev_x += static_cast<gfloat>(o.x), t->prev_y += static_cast<gfloat>(o.y);
+      break;
+    }
+  }
+}
+
+/* The gate's verdicts into the tracks meta (write_row), with the re-acquired
+ * rows featuretrack no longer lists appended. */
 static void update_tracks(GstPositPose *self, GstBuffer *buf, GstHapticTracksMeta *tracks) {
   PositPoseState *st = self->state;
   const pose::TrackReacquirer &rq = *st->reacquirer;
   guint missing = 0;
   for (size_t row = 0; row < rq.rows(); ++row) {
     const int ti = st->track_of_row[row];
-    const pose::RowState state = rq.state(static_cast<int>(row));
-    if (ti >= 0) {
-      GstHapticTrack &t = tracks->tracks[ti];
-      if (state == pose::RowState::Lost) {
-        t.status = GST_HAPTIC_TRACK_LOST;
-      } else if (state == pose::RowState::Own) {
-        const cv::Point2d &p = rq.own_position_px(static_cast<int>(row));
-        const cv::Point2d &q = rq.previous_own_position_px(static_cast<int>(row));
-        t.x = static_cast<gfloat>(p.x), t.y = static_cast<gfloat>(p.y);
-        t.prev_x = static_cast<gfloat>(q.x), t.prev_y = static_cast<gfloat>(q.y);
-        t.status = GST_HAPTIC_TRACK_TRACKED;
-      }
-    } else if (state == pose::RowState::Own) {
+    if (ti >= 0)
+      write_row(rq, row, &tracks->tracks[ti]);
+    else if (rq.state(static_cast<int>(row)) == pose::RowState::Own)
       ++missing;
-    }
   }
   if (missing == 0) return;
   // Rare (featuretrack dropped a track this element re-acquired): a meta
@@ -517,11 +541,7 @@ static void update_tracks(GstPositPose *self, GstBuffer *buf, GstHapticTracksMet
       continue;
     GstHapticTrack t{};
     t.id = static_cast<guint32>(row);
-    const cv::Point2d &p = rq.own_position_px(static_cast<int>(row));
-    const cv::Point2d &q = rq.previous_own_position_px(static_cast<int>(row));
-    t.x = static_cast<gfloat>(p.x), t.y = static_cast<gfloat>(p.y);
-    t.prev_x = static_cast<gfloat>(q.x), t.prev_y = static_cast<gfloat>(q.y);
-    t.status = GST_HAPTIC_TRACK_TRACKED;
+    write_row(rq, row, &t);
     st->grown.push_back(t);
   }
   const GstHapticRect roi = tracks->roi;
@@ -586,6 +606,9 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
          "not re-acquired: give it GRAY8, planar YUV or RGB."),
         ("caps %s", st->info_ok ? gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(&st->info))
                                 : "not raw video"));
+  pose::ReacquireOptions reacquire_options = st->reacquirer->options();
+  reacquire_options.anchor_period_frames = settings.anchor_period_frames;
+  st->reacquirer->set_options(reacquire_options);
   st->reacquirer->begin_frame(luma);
   const guint unknown_ids = add_points(st, tracks);
   if (unknown_ids == 0)
@@ -760,6 +783,7 @@ static gboolean gst_posit_pose_start(GstBaseTransform *trans) {
                   static_cast<guint>(st->model.model_points_m.size()),
                   pose::point_geometry_name(g));
   st->reacquirer = std::make_unique<pose::TrackReacquirer>(st->model.model_points_m.size());
+  st->reacquirer->enable_anchoring(st->model.model_points_m);
   st->track_of_row.assign(st->model.model_points_m.size(), -1);
   st->model_loaded = true;
   return TRUE;
@@ -878,6 +902,14 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
                           "1€ filter on the angular velocity: cut-off rise per rad/s² "
                           "(Hz·s²/rad)",
                           0.0, 1e6, defaults.angular_filter.beta, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_ANCHOR_PERIOD,
+      g_param_spec_int("anchor-period", "Anchor period",
+                       "Every this many frames (and after a large residual) each point that "
+                       "feeds the pose is matched against its appearance in the first frame "
+                       "with a pose, warped by the pose, and its track corrected: tracks then "
+                       "do not drift together (needs reacquire and the luma); 0: never",
+                       0, 10000, defaults.anchor_period_frames, playing));
 
   gst_element_class_set_static_metadata(
       element_class, "POSIT pose", "Filter/Analyzer/Video",

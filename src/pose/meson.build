@@ -11,6 +11,8 @@ haptic_pose = static_library('hapticpose',
     'pose_velocity.cpp',
     'one_euro_filter.cpp',
     'track_reacquirer.cpp',
+    'track_anchor.cpp',
+    'pnp_refine.cpp',
   ),
   include_directories : core_inc,
   # nlohmann/json and libyaml read the model file (model_file.cpp); they

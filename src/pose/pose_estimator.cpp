@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "pose/euler.h"
+#include "pose/pnp_refine.h"
 
 namespace haptic::pose {
 
@@ -120,7 +121,13 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
       return false;
   }
   cv::Vec3d rvec, tvec;
-  if (guess) {
+  if (method == PoseMethod::Iterative && resolve_from_current_) {
+    // The gate's re-solve on fewer points: from this frame's pose, a few
+    // steps away, not from the last frame's (README.md, "Cost").
+    cv::Rodrigues(estimate_.rotation, rvec);
+    tvec = estimate_.translation_m;
+    guess = true;
+  } else if (guess) {
     cv::Rodrigues(previous_rotation_, rvec);
     tvec = previous_tvec_m_;
   }
@@ -189,6 +196,19 @@ bool PoseEstimator::solve_pnp(PoseMethod method) {
     estimate_.translation_m = tvec;
     estimate_.method_used = method;
     return true;
+  }
+  if (method == PoseMethod::Iterative && guess) {
+    // From a guess, the iterative method is Levenberg-Marquardt on the
+    // reprojection error: ours (pnp_refine.h), the same minimum without
+    // cv::solvePnP's ~180 heap allocations a call (README.md, "Cost").
+    cv::Matx33d r = resolve_from_current_ ? estimate_.rotation : previous_rotation_;
+    cv::Vec3d t = resolve_from_current_ ? estimate_.translation_m : previous_tvec_m_;
+    if (refine_pnp_lm(frame_model_m_, frame_image_px_, camera_, &r, &t).ok) {
+      estimate_.rotation = r;
+      estimate_.translation_m = t;
+      estimate_.method_used = method;
+      return true;
+    }
   }
   bool ok = false;
   try {
@@ -380,8 +400,14 @@ bool PoseEstimator::gate_outliers() {
     if (over == 0) return true;
     keep_.assign(frame_model_m_.size(), 0);
     size_t kept = 0;
-    if (round == 0 && frame_model_m_.size() >= 6) {
+    cv::Matx33d ransac_rotation = cv::Matx33d::eye();
+    cv::Vec3d ransac_tvec_m(0, 0, 0);
+    bool ransac_now = false;  // RANSAC's pose is this round's start
+    if (round == 0 && frame_model_m_.size() >= 6 && over * 20 > frame_model_m_.size()) {
       // Many outliers bias the all-points pose: let RANSAC find the inliers.
+      // A few (at most 5 % of the points, most frames) barely move a
+      // least-squares pose from ~170 points: they are dropped and the method
+      // solves again, without RANSAC's cost (README.md, "Cost").
       cv::Vec3d rvec, tvec;
       try {
         if (cv::solvePnPRansac(frame_model_m_, frame_image_px_, camera_matrix_, cv::noArray(), rvec,
@@ -390,6 +416,14 @@ bool PoseEstimator::gate_outliers() {
           for (int i : ransac_inliers_)
             if (i >= 0 && size_t(i) < keep_.size()) keep_[size_t(i)] = 1, ++kept;
           e.ransac = kept >= 4;
+          if (e.ransac) {
+            cv::Rodrigues(rvec, ransac_rotation);
+            ransac_tvec_m = tvec;
+            for (int i = 0; i < 9; ++i)
+              e.ransac = e.ransac && std::isfinite(ransac_rotation.val[i]);
+            for (int i = 0; i < 3; ++i) e.ransac = e.ransac && std::isfinite(tvec[i]);
+            ransac_now = e.ransac;
+          }
         }
       } catch (const cv::Exception &) {
         kept = 0;
@@ -402,7 +436,28 @@ bool PoseEstimator::gate_outliers() {
         if (frame_residual_px_[i] <= limit) keep_[i] = 1, ++kept;
     }
     compact(keep_);
-    if (!solve_chain(&worst)) return false;
+    if (options_.method == PoseMethod::Iterative && e.method_used == PoseMethod::Iterative &&
+        frame_model_m_.size() >= 4) {
+      // The iterative method's re-solve on the kept points: Levenberg-
+      // Marquardt from this frame's pose (RANSAC's when it ran), our own
+      // (pnp_refine.h), as cv::solvePnP's iterative method does from a
+      // guess, without its ~180 heap allocations (README.md, "Cost").
+      cv::Matx33d r = ransac_now ? ransac_rotation : e.rotation;
+      cv::Vec3d t = ransac_now ? ransac_tvec_m : e.translation_m;
+      e.n_points = int(frame_model_m_.size());
+      e.geometry = classify_point_geometry(frame_model_m_, options_.posit.planarity_ratio);
+      if ((e.geometry == PointGeometry::General || e.geometry == PointGeometry::Coplanar) &&
+          refine_pnp_lm(frame_model_m_, frame_image_px_, camera_, &r, &t).ok) {
+        e.rotation = r;
+        e.translation_m = t;
+        evaluate();
+        if (e.status == PoseStatus::Ok) continue;
+      }
+    }
+    resolve_from_current_ = true;
+    const bool solved = solve_chain(&worst);
+    resolve_from_current_ = false;
+    if (!solved) return false;
   }
   compute_residuals();
   for (double r : frame_residual_px_)

@@ -194,6 +194,7 @@ class PoseEstimator {
   double ippe_cost_ours_ = 0.0, ippe_cost_other_ = 0.0;  // px², decayed sums
   double ippe_next_ours_ = 0.0, ippe_next_other_ = 0.0;  // this frame's, if accepted
   bool ippe_updated_ = false;
+  bool resolve_from_current_ = false;  // the gate's re-solve starts from this frame's pose
 };
 
 }  // namespace haptic::pose

@@ -14,12 +14,26 @@
 // where this frame's pose puts it; when LK lands within agree_px of that
 // reprojection (the image moved there the way the model says), the row is
 // Own from this position on. A Lost row whose upstream track comes back
-// within agree_px of its reprojection returns to Upstream.
+// within agree_px of its reprojection returns to Upstream, and so does an Own
+// row whose upstream track is within agree_px of it, or (within 3·agree_px)
+// has moved as it did, to follow_px, for follow_frames frames in a row
+// (keeping the difference as its offset): its upstream track follows it
+// again, and LK here would repeat upstream's work.
+//
+// Anchoring (enable_anchoring; src/pose/README.md, "Anchoring"): the first
+// frame with a pose after reset() is kept with every fed row's position in
+// it; from then on each row that feeds the pose is refined on that frame's
+// appearance (TrackAnchor) every anchor_period_frames frames, round robin,
+// and on the next frame whenever its reprojection residual exceeded
+// anchor_residual_px. An Upstream row keeps the correction as an offset to
+// its upstream track (the track itself is upstream's), an Own row is moved.
 //
 // Per frame: begin_frame(luma) (follows the Own rows), position() per row to
 // know what feeds the pose, then end_frame() with the estimator after its
 // estimate. Without luma (an empty Mat) nothing is re-acquired and Own rows
-// become Lost. No state but the last luma and the per-row arrays.
+// become Lost. No state but the last luma and pyramid, the seed frame and the
+// per-row arrays; no heap allocation of its own once they are sized (the
+// OpenCV pyramid and LK calls allocate inside, src/pose/README.md, "Cost").
 #pragma once
 
 #include <cstdint>
@@ -27,14 +41,22 @@
 
 #include <opencv2/core.hpp>
 
+#include <memory>
+
 #include "pose/pose_estimator.h"
+#include "pose/track_anchor.h"
 
 namespace haptic::pose {
 
 struct ReacquireOptions {
   double agree_px = 3.0;  // LK vs. reprojection, to re-acquire (px)
-  int window_px = 21;     // LK window, as featuretrack's
+  int window_px = 11;     // LK window, as featuretrack's (win-size)
   int pyramid_levels = 3;
+  double follow_px = 0.3;  // an Own row's upstream track moving as it did, within this (px) ...
+  int follow_frames = 5;   // ... for this many frames in a row: Upstream again
+  int anchor_period_frames = 8;     // each fed row anchored every this many frames (0: never)
+  double anchor_residual_px = 1.5;  // ... and on the frame after its residual exceeded this
+  int anchor_max_rows = 48;         // at most this many rows anchored in one frame
 };
 
 enum class RowState : uint8_t { Upstream, Lost, Own };
@@ -45,7 +67,13 @@ class TrackReacquirer {
 
   void set_options(const ReacquireOptions &o) { options_ = o; }
   const ReacquireOptions &options() const { return options_; }
-  void reset();  // every row Upstream, no previous frame
+  void reset();  // every row Upstream, no previous frame, no seed frame
+
+  // Re-anchors fed rows on the seed frame from now on (see above).
+  void enable_anchoring(const std::vector<cv::Point3d> &model_m,
+                        const AnchorOptions &options = AnchorOptions());
+  bool anchoring() const { return anchor_ != nullptr; }
+  const TrackAnchor *anchor() const { return anchor_.get(); }
 
   // luma: this frame, CV_8UC1 (kept by reference only until end_frame; copied then).
   void begin_frame(const cv::Mat &luma);
@@ -58,11 +86,15 @@ class TrackReacquirer {
   RowState state(int row) const { return state_[size_t(row)]; }
   const cv::Point2d &own_position_px(int row) const { return own_px_[size_t(row)]; }
   const cv::Point2d &previous_own_position_px(int row) const { return own_prev_px_[size_t(row)]; }
+  // Upstream rows: the anchoring's correction to the upstream track (px).
+  const cv::Point2d &offset_px(int row) const { return offset_px_[size_t(row)]; }
   size_t rows() const { return state_.size(); }
 
   // Counts: this frame, and since reset().
   int lost_this_frame() const { return lost_now_; }
   int reacquired_this_frame() const { return reacquired_now_; }
+  int anchored_this_frame() const { return anchored_now_; }  // refined on the seed frame
+  int anchor_refused_this_frame() const { return anchor_refused_now_; }  // tried, no match
   int64_t lost_total() const { return lost_total_; }
   int64_t reacquired_total() const { return reacquired_total_; }
   int n_lost() const;  // rows Lost now
@@ -79,9 +111,27 @@ class TrackReacquirer {
   std::vector<unsigned char> has_upstream_;
 
   void build_pyramid();
+  void refine(size_t r, cv::Point2d *px);
+
+  std::unique_ptr<TrackAnchor> anchor_;
+  std::vector<cv::Point2d> offset_px_;             // Upstream rows: anchored − upstream
+  std::vector<cv::Point2d> previous_upstream_px_;  // the last frame's upstream positions
+  std::vector<unsigned char> had_upstream_;
+  std::vector<uint8_t> follow_frames_;    // Own rows: frames their upstream moved with them
+  std::vector<unsigned char> due_;        // rows to anchor this frame
+  std::vector<double> last_residual_px_;  // the last frame's, per row
+  int64_t frame_index_ = 0;               // frames since reset()
+  bool seeding_ = false;                  // this frame is the seed frame's candidate
+  bool have_pose_ = false;                // the last frame's pose, for the warp
+  cv::Matx33d pose_r_ = cv::Matx33d::eye();
+  cv::Vec3d pose_t_m_;
+  CameraIntrinsics camera_;
+  int anchored_now_ = 0, anchor_refused_now_ = 0;
 
   cv::Mat previous_luma_, luma_;
   bool have_previous_luma_ = false;
+  cv::Size
+      previous_size_;  // of the previous frame (previous_luma_ is not copied when its pyramid is kept)
   std::vector<cv::Mat> pyramid_, previous_pyramid_;
   bool have_pyramid_ = false, have_previous_pyramid_ = false;
   // LK buffers, reused.

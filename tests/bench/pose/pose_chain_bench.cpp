@@ -7,12 +7,20 @@
 // OpenCV on one thread (cv::setNumThreads(1): the elements run in this
 // process). Steady state: the second half of a clip twice as long, measured
 // inside the run (tests/bench/pipeline_run.h); ms/frame and minor page faults
-// per frame are medians over the repeats.
+// per frame are medians over the repeats. Heap allocations per frame made
+// inside posit-pose's (and featuretrack's) transform: malloc and friends are
+// interposed here (glibc exports the originals as __libc_*) and counted on
+// the streaming thread between a probe on the element's sink pad and one on
+// its src pad, so OpenCV's allocations inside the element count and the
+// decoder's threads do not. Not built under a sanitizer (its runtime owns
+// malloc).
 //
 // usage: bench-pose-chain HAPTICGEN [--frames N] [--repeats R] [--points N]
 #include <gst/gst.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -22,7 +30,102 @@
 
 #include "../pipeline_run.h"
 
+extern "C" {
+void *__libc_malloc(size_t);
+void *__libc_calloc(size_t, size_t);
+void *__libc_realloc(void *, size_t);
+void *__libc_memalign(size_t, size_t);
+}
+
 namespace {
+
+// Counting on this thread only while it runs one element's transform.
+thread_local bool t_counting = false;
+thread_local long t_allocations = 0;
+inline void note() {
+  if (t_counting) ++t_allocations;
+}
+
+}  // namespace
+
+extern "C" {
+void *malloc(size_t n) {
+  note();
+  return __libc_malloc(n);
+}
+void *calloc(size_t a, size_t b) {
+  note();
+  return __libc_calloc(a, b);
+}
+void *realloc(void *p, size_t n) {
+  note();
+  return __libc_realloc(p, n);
+}
+int posix_memalign(void **out, size_t align, size_t n) {
+  note();
+  *out = __libc_memalign(align, n);
+  return *out ? 0 : ENOMEM;
+}
+void *aligned_alloc(size_t align, size_t n) {
+  note();
+  return __libc_memalign(align, n);
+}
+void *memalign(size_t align, size_t n) {
+  note();
+  return __libc_memalign(align, n);
+}
+}
+
+namespace {
+
+// Allocations inside one element per buffer, from frame `from` on.
+struct AllocProbe {
+  int from = 0;
+  std::atomic<int> frames{0};
+  std::atomic<long> allocations{0};
+  long at_sink = 0;  // the streaming thread's count when the buffer entered
+};
+
+GstPadProbeReturn enter(GstPad *, GstPadProbeInfo *, gpointer data) {
+  auto *p = static_cast<AllocProbe *>(data);
+  p->at_sink = t_allocations;
+  t_counting = true;
+  return GST_PAD_PROBE_OK;
+}
+
+GstPadProbeReturn leave(GstPad *, GstPadProbeInfo *, gpointer data) {
+  auto *p = static_cast<AllocProbe *>(data);
+  t_counting = false;
+  if (p->frames.fetch_add(1) >= p->from) p->allocations += t_allocations - p->at_sink;
+  return GST_PAD_PROBE_OK;
+}
+
+// Runs desc to EOS counting the allocations inside the element named `name`
+// per frame after the first `from`.
+double allocations_per_frame(const std::string &desc, const char *name, int from) {
+  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  if (!p) return -1;
+  GstElement *e = gst_bin_get_by_name(GST_BIN(p), name);
+  AllocProbe probe;
+  probe.from = from;
+  GstPad *in = gst_element_get_static_pad(e, "sink"), *out = gst_element_get_static_pad(e, "src");
+  gst_pad_add_probe(in, GST_PAD_PROBE_TYPE_BUFFER, enter, &probe, nullptr);
+  gst_pad_add_probe(out, GST_PAD_PROBE_TYPE_BUFFER, leave, &probe, nullptr);
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(p);
+  GstMessage *m = gst_bus_timed_pop_filtered(
+      bus, 300 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  const bool eos = m && GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS;
+  if (m) gst_message_unref(m);
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(in);
+  gst_object_unref(out);
+  gst_object_unref(e);
+  gst_object_unref(bus);
+  gst_object_unref(p);
+  const int n = probe.frames - from;
+  return eos && n > 0 ? double(probe.allocations) / n : -1;
+}
 
 struct Sample {
   double ms = 0, faults = 0;
@@ -37,8 +140,8 @@ std::string photographs() {
   const char *env = std::getenv("HAPTIC_PHOTOS");
   const std::string dir = env ? env : "/work/data/x/usr/share/doc/opencv-doc/examples/data";
   std::string list;
-  for (const char *name : {"baboon.jpg", "fruits.jpg", "lena.jpg", "graf1.png", "building.jpg",
-                           "home.jpg"}) {
+  for (const char *name :
+       {"baboon.jpg", "fruits.jpg", "lena.jpg", "graf1.png", "building.jpg", "home.jpg"}) {
     const std::string p = dir + "/" + name;
     if (!g_file_test(p.c_str(), G_FILE_TEST_IS_REGULAR)) continue;
     list += (list.empty() ? "" : ",") + p;
@@ -81,7 +184,8 @@ int main(int argc, char **argv) {
   const std::string ft = "featuretrack model-file=" + model + " ! ";
   const std::string pp = "posit-pose model-file=" + model + " ! ";
   const std::string sink = "fakesink sync=false";
-  const char *what[] = {"decode only", "decode + featuretrack", "decode + featuretrack + posit-pose"};
+  const char *what[] = {"decode only", "decode + featuretrack",
+                        "decode + featuretrack + posit-pose"};
   const std::string desc[] = {src + sink, src + ft + sink, src + ft + pp + sink};
   std::vector<double> ms[3], faults[3];
   for (int r = 0; r < repeats; ++r)
@@ -103,6 +207,20 @@ int main(int argc, char **argv) {
   }
   std::printf("%-38s %9.3f\n", "  posit-pose's share (chain - featuretrack)",
               median(ms[2]) - median(ms[1]));
+  // Heap allocations inside each element per frame, steady state; posit-pose
+  // also with anchor-period=0 and with reacquire=false (what its LK and
+  // pyramid calls and the anchoring add).
+  const std::string named = src + "featuretrack name=ft model-file=" + model + " ! posit-pose " +
+                            "name=pp model-file=" + model + " ";
+  std::printf("heap allocations per frame inside the element (steady state, this thread):\n");
+  std::printf("  featuretrack                       %8.2f\n",
+              allocations_per_frame(named + "! " + sink, "ft", frames));
+  std::printf("  posit-pose                         %8.2f\n",
+              allocations_per_frame(named + "! " + sink, "pp", frames));
+  std::printf("  posit-pose anchor-period=0         %8.2f\n",
+              allocations_per_frame(named + "anchor-period=0 ! " + sink, "pp", frames));
+  std::printf("  posit-pose reacquire=false         %8.2f\n",
+              allocations_per_frame(named + "reacquire=false ! " + sink, "pp", frames));
   const std::string cleanup = "rm -rf " + dir;
   return std::system(cleanup.c_str()) == 0 ? 0 : 1;
 }

@@ -82,16 +82,26 @@ int run_pose_box(const Options &o) {
   for (int f = 0; f < frames; ++f) box.render(f, gray[size_t(f)]);
 
   Csv csv(o.out_dir + "/pose_box.csv",
-          "method,texture,points,segment,frames,valid,rot_err_median_deg,rot_err_p95_deg,"
+          "method,anchor,texture,points,segment,frames,valid,rot_err_median_deg,rot_err_p95_deg,"
           "trans_err_median_pct,angvel_err_median_pct,angvel_filtered_err_median_pct,"
           "fed_points_median,rejected,reacquired,max_fed_residual_px,fed_drift_median_px,"
           "fed_drift_p95_px,ms_median");
-  for (const pose::PoseMethod m : {pose::PoseMethod::Iterative, pose::PoseMethod::Sqpnp,
-                                   pose::PoseMethod::Posit, pose::PoseMethod::Epnp}) {
+  // Each method with the re-anchoring on the seed frame (posit-pose's
+  // default, src/pose/README.md "Anchoring"); iterative also without it.
+  struct Config {
+    pose::PoseMethod method;
+    bool anchor;
+  };
+  for (const Config c :
+       {Config{pose::PoseMethod::Iterative, true}, Config{pose::PoseMethod::Iterative, false},
+        Config{pose::PoseMethod::Sqpnp, true}, Config{pose::PoseMethod::Posit, true},
+        Config{pose::PoseMethod::Epnp, true}}) {
+    const pose::PoseMethod m = c.method;
     pose::PoseEstimatorOptions eo;
     eo.method = m;
     pose::PoseEstimator est(file.model_points_m, camera, eo);
     pose::TrackReacquirer rq(file.model_points_m.size());
+    if (c.anchor) rq.enable_anchoring(file.model_points_m);
     pose::PoseVelocityEstimator vel;
     pose::OneEuroFilter3 ang(pose::OneEuroOptions{2.0, 0.1, 1.0});
     std::vector<cv::Point2f> p0(file.image_points_px.begin(), file.image_points_px.end()), p1;
@@ -156,13 +166,14 @@ int run_pose_box(const Options &o) {
       char segment[32];
       std::snprintf(segment, sizeof segment, "%.1f-%.1f s", seg * frames / segments / bp.fps,
                     (seg + 1) * frames / segments / bp.fps);
-      std::fprintf(csv.file(),
-                   "%s,%s,%zu,%s,%d,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.0f,%d,%d,%.2f,%.2f,%.2f,%.3f\n",
-                   pose::pose_method_name(m), source.c_str(), file.model_points_m.size(), segment,
-                   n, valid, quantile(rot, 0.5), quantile(rot, 0.95), quantile(trans, 0.5),
-                   quantile(w_raw, 0.5), quantile(w_filt, 0.5), quantile(fed, 0.5), rejected,
-                   reacquired, max_fed, quantile(drift, 0.5), quantile(drift, 0.95),
-                   quantile(ms, 0.5));
+      std::fprintf(
+          csv.file(),
+          "%s,%s,%s,%zu,%s,%d,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.0f,%d,%d,%.2f,%.2f,%.2f,%.3f\n",
+          pose::pose_method_name(m), c.anchor ? "on" : "off", source.c_str(),
+          file.model_points_m.size(), segment, n, valid, quantile(rot, 0.5), quantile(rot, 0.95),
+          quantile(trans, 0.5), quantile(w_raw, 0.5), quantile(w_filt, 0.5), quantile(fed, 0.5),
+          rejected, reacquired, max_fed, quantile(drift, 0.5), quantile(drift, 0.95),
+          quantile(ms, 0.5));
     }
   }
   return 0;

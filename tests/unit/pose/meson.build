@@ -1,7 +1,7 @@
 # tests/unit/pose: the 6DOF pose stage (src/pose) against the synthetic cube's
 # truth, no GStreamer.
 pose_unit_tests = ['euler', 'posit', 'pose_estimator', 'pose_velocity', 'model_file',
-  'one_euro_filter', 'outliers_continuity', 'textured_box']
+  'one_euro_filter', 'outliers_continuity', 'textured_box', 'track_anchor']
 foreach t : pose_unit_tests + (sanitized ? [] : ['steady_state_alloc'])
   exe = executable('unit-pose-' + t, t + '_test.cpp',
     include_directories : tests_common_inc,
