@@ -36,28 +36,33 @@ TrackAnchor::TrackAnchor(const std::vector<cv::Point3d> &model_m, const AnchorOp
       seed_px_(model_m.size()),
       seed_ok_(model_m.size(), 0) {
   // Each row's local plane: the principal directions of it and its nearest
-  // model points (their covariance's eigenvectors, largest first).
+  // model points (their covariance's eigenvectors, largest first); fewer
+  // neighbours when the nearest 8 are not coplanar (a row near an edge of a
+  // box: its nearest few are on its own face).
   const size_t n = model_m.size();
   std::vector<std::pair<double, size_t>> d(n);
-  for (size_t i = 0; i < n && n > size_t(kNeighbours); ++i) {
+  for (size_t i = 0; i < n && n > 4; ++i) {
     for (size_t j = 0; j < n; ++j) d[j] = {cv::norm(model_m[j] - model_m[i]), j};
-    std::partial_sort(d.begin(), d.begin() + kNeighbours + 1, d.end());
-    cv::Vec3d mean(0, 0, 0);
-    for (int k = 0; k <= kNeighbours; ++k) mean += cv::Vec3d(model_m[d[size_t(k)].second]);
-    mean *= 1.0 / (kNeighbours + 1);
-    cv::Matx33d cov = cv::Matx33d::zeros();
-    for (int k = 0; k <= kNeighbours; ++k) {
-      const cv::Vec3d x = cv::Vec3d(model_m[d[size_t(k)].second]) - mean;
-      cov += x * x.t();
+    const int most = int(std::min<size_t>(kNeighbours, n - 1));
+    std::partial_sort(d.begin(), d.begin() + most + 1, d.end());
+    for (int k = most; k >= 4 && !has_plane_[i]; k -= 2) {
+      cv::Vec3d mean(0, 0, 0);
+      for (int q = 0; q <= k; ++q) mean += cv::Vec3d(model_m[d[size_t(q)].second]);
+      mean *= 1.0 / (k + 1);
+      cv::Matx33d cov = cv::Matx33d::zeros();
+      for (int q = 0; q <= k; ++q) {
+        const cv::Vec3d x = cv::Vec3d(model_m[d[size_t(q)].second]) - mean;
+        cov += x * x.t();
+      }
+      cv::Matx31d values;
+      cv::Matx33d vectors;
+      cv::eigen(cov, values, vectors);
+      if (!(values(1) > 0.0) || values(2) > kPlanarity * values(1)) continue;
+      tangent_u_[i] = cv::Vec3d(vectors(0, 0), vectors(0, 1), vectors(0, 2));
+      tangent_v_[i] = cv::Vec3d(vectors(1, 0), vectors(1, 1), vectors(1, 2));
+      normal_[i] = cv::Vec3d(vectors(2, 0), vectors(2, 1), vectors(2, 2));
+      has_plane_[i] = 1;
     }
-    cv::Matx31d values;
-    cv::Matx33d vectors;
-    cv::eigen(cov, values, vectors);
-    if (!(values(1) > 0.0) || values(2) > kPlanarity * values(1)) continue;
-    tangent_u_[i] = cv::Vec3d(vectors(0, 0), vectors(0, 1), vectors(0, 2));
-    tangent_v_[i] = cv::Vec3d(vectors(1, 0), vectors(1, 1), vectors(1, 2));
-    normal_[i] = cv::Vec3d(vectors(2, 0), vectors(2, 1), vectors(2, 2));
-    has_plane_[i] = 1;
   }
   const size_t w = size_t(2 * options_.half_window_px + 3);
   template_.resize(w * w);

@@ -79,7 +79,9 @@ void TrackReacquirer::refine(size_t r, cv::Point2d *px) {
   cv::Point2d a;
   const AnchorResult res = anchor_->refine(int(r), luma_, pose_r_, pose_t_m_, camera_, *px, &a);
   if (res == AnchorResult::Anchored) {
-    *px = a;
+    // Within the match's own precision the track is kept: LK from frame to
+    // frame is the finer of the two locally; drift is what is corrected.
+    if (cv::norm(a - *px) > options_.anchor_deadband_px) *px = a;
     ++anchored_now_;
   } else {
     ++anchor_refused_now_;

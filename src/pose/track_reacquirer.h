@@ -54,9 +54,10 @@ struct ReacquireOptions {
   int pyramid_levels = 3;
   double follow_px = 0.3;  // an Own row's upstream track moving as it did, within this (px) ...
   int follow_frames = 5;   // ... for this many frames in a row: Upstream again
-  int anchor_period_frames = 8;     // each fed row anchored every this many frames (0: never)
-  double anchor_residual_px = 1.5;  // ... and on the frame after its residual exceeded this
-  int anchor_max_rows = 48;         // at most this many rows anchored in one frame
+  int anchor_period_frames = 8;      // each fed row anchored every this many frames (0: never)
+  double anchor_residual_px = 1.5;   // ... and on the frame after its residual exceeded this
+  double anchor_deadband_px = 0.25;  // a smaller correction is not made
+  int anchor_max_rows = 48;          // at most this many rows anchored in one frame
 };
 
 enum class RowState : uint8_t { Upstream, Lost, Own };

@@ -303,6 +303,58 @@ TEST(PositPose, SlidingTracksAreRejectedAndReacquired) {
   }
 }
 
+// Every track drifts the same way (as LK's accumulated error does): the
+// gate cannot see it, the pose follows it. Re-anchoring on the first frame's
+// appearance brings the tracks, and so the pose, back to the cube; without
+// it (anchor-period=0) they stay off. The tracks meta out carries the
+// corrected positions.
+TEST(PositPose, CommonDriftIsCorrectedByReanchoring) {
+  double off_px[2] = {0, 0}, rot_deg[2] = {0, 0};
+  for (int anchored = 0; anchored < 2; ++anchored) {
+    Element el(cube_model_file(), anchored ? nullptr : "anchor-period=0");
+    const int frames = 48;
+    std::vector<double> off, rot;
+    for (int f = 0; f < frames; ++f) {
+      GstBuffer *in = cube_buffer(f, GstClockTime(f) * kFrame);
+      GstHapticTracksMeta *t = gst_buffer_get_haptic_tracks_meta(in);
+      const float dx = 0.06f * float(f), dy = -0.04f * float(f);  // px: 2.9, -1.9 at the end
+      for (guint i = 0; i < t->n_tracks; ++i) {
+        t->tracks[i].x += dx, t->tracks[i].y += dy;
+        t->tracks[i].prev_x += dx - 0.06f, t->tracks[i].prev_y += dy + 0.04f;
+      }
+      GstBuffer *out = el.push(in);
+      ASSERT_NE(out, nullptr);
+      const GstHapticPoseMeta *p = gst_buffer_get_haptic_pose_meta(out);
+      const GstHapticTracksMeta *o = gst_buffer_get_haptic_tracks_meta(out);
+      ASSERT_TRUE(p && o);
+      ASSERT_TRUE(p->valid) << "frame " << f;
+      if (f >= frames - 8) {
+        const auto truth = cube().truth(f);
+        rot.push_back(rotation_error_deg(rotation_of(p), truth.rotation));
+        for (guint i = 0; i < o->n_tracks; ++i) {
+          const GstHapticTrack &k = o->tracks[i];
+          if (k.status == GST_HAPTIC_TRACK_LOST) continue;
+          const cv::Point2d at = project(cube().k, truth.rotation, truth.translation_m,
+                                         cube().file.model_points_m[k.id]);
+          off.push_back(cv::norm(cv::Point2d(k.x, k.y) - at));
+        }
+      }
+      gst_buffer_unref(out);
+    }
+    std::sort(off.begin(), off.end());
+    std::sort(rot.begin(), rot.end());
+    off_px[anchored] = off[off.size() / 2];
+    rot_deg[anchored] = rot[rot.size() / 2];
+  }
+  std::printf(
+      "common drift of 3.5 px: tracks %.2f px off the truth, rotation %.3f° off without "
+      "anchoring; %.2f px, %.3f° with\n",
+      off_px[0], rot_deg[0], off_px[1], rot_deg[1]);
+  EXPECT_GT(off_px[0], 2.5);  // the drift is there ...
+  EXPECT_LT(off_px[1], 0.6);  // ... and corrected
+  EXPECT_LT(rot_deg[1], rot_deg[0]);
+}
+
 TEST(PositPose, LostPointsWarnOncePerEpisodeAndNeverNaN) {
   Element el(cube_model_file());
   const std::vector<int> three = {0, 1, 2};

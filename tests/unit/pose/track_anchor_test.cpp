@@ -111,3 +111,39 @@ TEST(TrackAnchor, RefusesWithoutTextureOrSeed) {
                           b.file.image_points_px[row], &out),
             pose::AnchorResult::Anchored);
 }
+
+// The same on the generated cube (its checker corners: X junctions).
+TEST(TrackAnchor, FindsTheCubesCornersToo) {
+  const pose_test::Cube cube;
+  pose::CameraIntrinsics cam;
+  cam.fx_px = cube.k(0, 0), cam.fy_px = cube.k(1, 1);
+  cam.principal_point_px = {cube.k(0, 2), cube.k(1, 2)};
+  pose::TrackAnchor anchor(cube.file.model_points_m);
+  cv::Mat seed, now;
+  cube.scene.render_gray(0, seed);
+  anchor.set_seed_image(seed);
+  for (size_t i = 0; i < cube.file.image_points_px.size(); ++i)
+    anchor.set_seed_position(int(i), cube.file.image_points_px[i]);
+  const auto t0 = cube.truth(0);
+  anchor.set_seed_pose(t0.rotation, t0.translation_m);
+  int planes = 0;
+  for (size_t i = 0; i < cube.file.model_points_m.size(); ++i) planes += anchor.has_plane(int(i));
+  const int frame = 40;
+  cube.scene.render_gray(frame, now);
+  const auto t = cube.truth(frame);
+  std::vector<double> after;
+  for (size_t i = 0; i < cube.file.model_points_m.size(); ++i) {
+    if (!anchor.has_plane(int(i))) continue;
+    const cv::Point2d truth =
+        pose_test::project(cube.k, t.rotation, t.translation_m, cube.file.model_points_m[i]);
+    cv::Point2d out;
+    if (anchor.refine(int(i), now, t.rotation, t.translation_m, cam, truth + cv::Point2d(1.5, -1.0),
+                      &out) == pose::AnchorResult::Anchored)
+      after.push_back(cv::norm(out - truth));
+  }
+  std::printf("cube: %d of %zu rows with a plane, %zu anchored in frame %d, error median %.2f px\n",
+              planes, cube.file.model_points_m.size(), after.size(), frame,
+              after.empty() ? -1.0 : quantile(after, 0.5));
+  ASSERT_GT(after.size(), size_t(planes) / 2);
+  EXPECT_LT(quantile(after, 0.5), 0.3);
+}
