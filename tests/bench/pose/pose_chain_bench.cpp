@@ -15,10 +15,15 @@
 // decoder's threads do not. Not built under a sanitizer (its runtime owns
 // malloc).
 //
+// Then the error growth in the same pipeline: the pose meta at the sink
+// against hapticgen's truth, rotation error median per third of the clip,
+// with posit-pose's re-anchoring (the default) and without (anchor-period=0).
+//
 // usage: bench-pose-chain HAPTICGEN [--frames N] [--repeats R] [--points N]
 #include <gst/gst.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
@@ -26,6 +31,12 @@
 #include <string>
 #include <vector>
 
+#include <gst/haptic/hapticmeta.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "../pipeline_run.h"
@@ -149,6 +160,62 @@ std::string photographs() {
   return list;
 }
 
+// hapticgen's truth: the rotation per frame (rx_rad..rz_rad, a rotation vector).
+std::vector<cv::Matx33d> truth_rotations(const std::string &csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  const auto col = [&](const char *n) {
+    return size_t(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const size_t rx = col("rx_rad");
+  std::vector<cv::Matx33d> out;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::atof(c.c_str()));
+    if (v.size() < rx + 3) break;
+    cv::Matx33d r;
+    cv::Rodrigues(cv::Vec3d(v[rx], v[rx + 1], v[rx + 2]), r);
+    out.push_back(r);
+  }
+  return out;
+}
+
+GstPadProbeReturn keep_pose(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  auto *poses = static_cast<std::vector<std::pair<bool, cv::Matx33d>> *>(data);
+  const GstHapticPoseMeta *m = gst_buffer_get_haptic_pose_meta(GST_PAD_PROBE_INFO_BUFFER(info));
+  cv::Matx33d r = cv::Matx33d::eye();
+  if (m)
+    for (int i = 0; i < 9; ++i) r.val[i] = m->rotation[i];
+  poses->emplace_back(m && m->valid, r);
+  return GST_PAD_PROBE_OK;
+}
+
+// The pose meta of every buffer reaching the sink of desc (named "out").
+std::vector<std::pair<bool, cv::Matx33d>> poses_at_sink(const std::string &desc) {
+  std::vector<std::pair<bool, cv::Matx33d>> poses;
+  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  if (!p) return poses;
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(p), "out");
+  GstPad *pad = gst_element_get_static_pad(sink, "sink");
+  gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, keep_pose, &poses, nullptr);
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(p);
+  GstMessage *m = gst_bus_timed_pop_filtered(
+      bus, 300 * GST_SECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  if (m) gst_message_unref(m);
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(pad);
+  gst_object_unref(sink);
+  gst_object_unref(bus);
+  gst_object_unref(p);
+  return poses;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -170,10 +237,10 @@ int main(int argc, char **argv) {
   }
   char tmpl[] = "/tmp/haptic-bench-pose-XXXXXX";
   const std::string dir = g_mkdtemp(tmpl);
-  const std::string file = dir + "/box.webm", model = dir + "/box.yml";
+  const std::string file = dir + "/box.webm", model = dir + "/box.yml", truth = dir + "/box.csv";
   const std::string tex = photographs();
   const std::string cmd = gen + " -q --scene box --fps 25 --frames " + std::to_string(2 * frames) +
-                          " --model-points " + std::to_string(points) + " -o " + file +
+                          " --model-points " + std::to_string(points) + " -o " + file + " --truth " + truth +
                           " --model " + model + (tex.empty() ? "" : " --texture " + tex);
   if (std::system(cmd.c_str()) != 0) {
     std::fprintf(stderr, "bench-pose-chain: %s failed\n", cmd.c_str());
@@ -221,6 +288,38 @@ int main(int argc, char **argv) {
               allocations_per_frame(named + "anchor-period=0 ! " + sink, "pp", frames));
   std::printf("  posit-pose reacquire=false         %8.2f\n",
               allocations_per_frame(named + "reacquire=false ! " + sink, "pp", frames));
+  // Error growth in the pipeline: rotation error against the truth per
+  // third of the clip (the pose relative to the first frame's is what drifts).
+  const std::vector<cv::Matx33d> truth_r = truth_rotations(truth);
+  std::printf("rotation error against the truth in the pipeline, median (p95) per third of %d "
+              "frames at 25 fps:\n",
+              2 * frames);
+  for (const char *anchor : {"anchor-period=0", ""}) {
+    const auto poses =
+        poses_at_sink(src + ft + "posit-pose model-file=" + model + " " + anchor +
+                      " ! fakesink name=out sync=false");
+    std::vector<double> third[3];
+    int invalid = 0;
+    for (size_t i = 0; i < poses.size() && i < truth_r.size(); ++i) {
+      if (!poses[i].first) {
+        ++invalid;
+        continue;
+      }
+      const cv::Matx33d d = poses[i].second * truth_r[i].t();
+      const double c = std::clamp((cv::trace(d) - 1.0) / 2.0, -1.0, 1.0);
+      third[i * 3 / poses.size()].push_back(std::acos(c) * 180.0 / M_PI);
+    }
+    std::printf("  %-22s", *anchor ? anchor : "anchoring (default)");
+    for (auto &t : third) {
+      std::sort(t.begin(), t.end());
+      if (t.empty()) {
+        std::printf("      -      ");
+        continue;
+      }
+      std::printf(" %6.2f° (%5.2f°)", t[t.size() / 2], t[size_t(0.95 * double(t.size() - 1))]);
+    }
+    std::printf("  %d frames without a pose\n", invalid);
+  }
   const std::string cleanup = "rm -rf " + dir;
   return std::system(cleanup.c_str()) == 0 ? 0 : 1;
 }
