@@ -240,8 +240,9 @@ int main(int argc, char **argv) {
   const std::string file = dir + "/box.webm", model = dir + "/box.yml", truth = dir + "/box.csv";
   const std::string tex = photographs();
   const std::string cmd = gen + " -q --scene box --fps 25 --frames " + std::to_string(2 * frames) +
-                          " --model-points " + std::to_string(points) + " -o " + file + " --truth " + truth +
-                          " --model " + model + (tex.empty() ? "" : " --texture " + tex);
+                          " --model-points " + std::to_string(points) + " -o " + file +
+                          " --truth " + truth + " --model " + model +
+                          (tex.empty() ? "" : " --texture " + tex);
   if (std::system(cmd.c_str()) != 0) {
     std::fprintf(stderr, "bench-pose-chain: %s failed\n", cmd.c_str());
     return 1;
@@ -291,13 +292,13 @@ int main(int argc, char **argv) {
   // Error growth in the pipeline: rotation error against the truth per
   // third of the clip (the pose relative to the first frame's is what drifts).
   const std::vector<cv::Matx33d> truth_r = truth_rotations(truth);
-  std::printf("rotation error against the truth in the pipeline, median (p95) per third of %d "
-              "frames at 25 fps:\n",
-              2 * frames);
+  std::printf(
+      "rotation error against the truth in the pipeline, median (p95) per third of %d "
+      "frames at 25 fps:\n",
+      2 * frames);
   for (const char *anchor : {"anchor-period=0", ""}) {
-    const auto poses =
-        poses_at_sink(src + ft + "posit-pose model-file=" + model + " " + anchor +
-                      " ! fakesink name=out sync=false");
+    const auto poses = poses_at_sink(src + ft + "posit-pose model-file=" + model + " " + anchor +
+                                     " ! fakesink name=out sync=false");
     std::vector<double> third[3];
     int invalid = 0;
     for (size_t i = 0; i < poses.size() && i < truth_r.size(); ++i) {

@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <random>
 
+#include <opencv2/video/tracking.hpp>
+
 #include "pose/one_euro_filter.h"
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"
@@ -91,4 +93,35 @@ TEST(ChainSteadyState, IterativeGateAndAnchoringAllocateNothing) {
   EXPECT_GE(steady_frames, 30);
   EXPECT_GT(anchored, 100);  // the anchoring ran
   EXPECT_EQ(steady, 0);
+}
+
+// For the record: what re-acquisition's two OpenCV calls allocate inside,
+// with every argument kept from call to call (pyramids, point, status and
+// error vectors): the part of posit-pose's per-frame allocations that
+// cannot be preallocated from outside.
+TEST(ChainSteadyState, OpenCvPyramidAndLkForTheRecord) {
+  const cv::Mat a = synth::random_texture({640, 480}, 3), b = synth::random_texture({640, 480}, 3);
+  std::vector<cv::Mat> pa, pb;
+  std::vector<cv::Point2f> from(40), to(40);
+  for (size_t i = 0; i < from.size(); ++i) from[i] = cv::Point2f(100.f + 10.f * float(i), 200.f);
+  std::vector<unsigned char> status;
+  std::vector<float> err;
+  const cv::Size win(11, 11);
+  for (int warm = 0; warm < 2; ++warm) {
+    cv::buildOpticalFlowPyramid(a, pa, win, 3, true);
+    cv::buildOpticalFlowPyramid(b, pb, win, 3, true);
+    to = from;
+    cv::calcOpticalFlowPyrLK(pa, pb, from, to, status, err, win, 3);
+  }
+  malloc_counter::start();
+  cv::buildOpticalFlowPyramid(b, pb, win, 3, true);
+  const long pyramid = malloc_counter::stop().allocations;
+  malloc_counter::start();
+  cv::calcOpticalFlowPyrLK(pa, pb, from, to, status, err, win, 3);
+  const long lk = malloc_counter::stop().allocations;
+  std::printf(
+      "inside OpenCV, buffers kept: buildOpticalFlowPyramid (3 levels, derivatives) %ld "
+      "allocations, calcOpticalFlowPyrLK (40 points) %ld\n",
+      pyramid, lk);
+  EXPECT_EQ(to.size(), from.size());
 }
