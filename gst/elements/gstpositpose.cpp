@@ -23,6 +23,11 @@
  *   two solutions: the one continuous with the last poses; a pose that jumps
  *   more than 20° or 25 % of its distance is refused for that frame (pose
  *   meta not valid) unless it persists.
+ * - Drift (src/pose/README.md, "Anchoring"): every anchor-period frames
+ *   each point that feeds the pose is matched against its appearance in the
+ *   first frame with a pose, warped into the current view by the pose, and
+ *   its track corrected (the tracks meta carries the corrected position), so
+ *   the tracks do not drift together, which the gate cannot see.
  * - Euler angles of R = Rz·Ry·Rx, eq. (25)/(28)/(31), with atan2 (principal
  *   branch, θy in [−90°, 90°]).
  * - Linear velocity ΔT/Δt, eq. (32)/(33), m/s in the camera frame (x right,

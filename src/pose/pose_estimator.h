@@ -22,11 +22,13 @@
 //
 // Outliers (src/pose/README.md, "Outliers, continuity"): with
 // max_residual_px > 0, after the solve every used point is reprojected; when
-// one lands further than the gate (max_residual_px, or less: see
-// min_residual_px) from its track, cv::solvePnPRansac
-// (AP3P minimal sets, that threshold) picks the inliers, the method solves
-// again on them, and any point still over the threshold is dropped and the
-// method solves again (at most 3 rounds). The pose returned is solved only
+// more than 5 % land further than the gate (max_residual_px, or less: see
+// min_residual_px) from their tracks, cv::solvePnPRansac (AP3P minimal sets,
+// that threshold) picks the inliers, else those few are dropped; the method
+// solves again on the rest, and any point still over the threshold is
+// dropped and the method solves again (at most 4 rounds). The iterative
+// method from a guess (the last pose; the gate's re-solves: this frame's) is
+// our own Levenberg-Marquardt (pnp_refine.h): no heap allocation. The pose returned is solved only
 // from points within max_residual_px of their reprojection; rejected(row)
 // names the others.
 //
