@@ -122,10 +122,27 @@ void TrackReacquirer::begin_frame(const cv::Mat &luma) {
   }
   const bool can_track = have_previous_luma_ && !luma.empty() && luma.type() == CV_8UC1 &&
                          luma.size() == previous_size_;
+  // Own rows that can be anchored are followed by the match on the seed
+  // frame from where their last motion takes them (no drift, no pyramid);
+  // LK from the last frame follows the others and those the match refuses.
+  const bool anchor_ready =
+      anchor_ && luma_ok && anchor_->seeded() && have_pose_ && options_.anchor_period_frames > 0;
   from_.clear();
   from_rows_.clear();
   for (size_t r = 0; r < state_.size(); ++r)
     if (state_[r] == RowState::Own) {
+      if (anchor_ready && anchor_->has_plane(int(r)) && anchor_->has_seed_position(int(r))) {
+        const cv::Point2d guess = 2.0 * own_px_[r] - own_prev_px_[r];
+        cv::Point2d a;
+        if (anchor_->refine(int(r), luma, pose_r_, pose_t_m_, camera_, guess, &a) ==
+            AnchorResult::Anchored) {
+          own_prev_px_[r] = own_px_[r];
+          own_px_[r] = a;
+          own_ok_[r] = 1;
+          ++anchored_now_;
+          continue;
+        }
+      }
       if (can_track) {
         from_.emplace_back(own_px_[r]);
         from_rows_.push_back(int(r));
@@ -222,6 +239,8 @@ void TrackReacquirer::end_frame(const PoseEstimator &est) {
   std::copy(has_upstream_.begin(), has_upstream_.end(), had_upstream_.begin());
   const bool can_track = e.valid() && have_previous_luma_ && !luma_.empty() &&
                          luma_.type() == CV_8UC1 && luma_.size() == previous_size_;
+  const bool anchor_ready = anchor_ && e.valid() && anchor_->seeded() && !luma_.empty() &&
+                            luma_.type() == CV_8UC1 && options_.anchor_period_frames > 0;
   if (e.valid()) {
     from_.clear();
     to_.clear();
@@ -236,6 +255,23 @@ void TrackReacquirer::end_frame(const PoseEstimator &est) {
       if (has_upstream_[r] && cv::norm(upstream_px_[r] - now) <= options_.agree_px) {
         state_[r] = RowState::Upstream;  // its own track is back on the object
         offset_px_[r] = cv::Point2d(0, 0);
+        ++reacquired_now_;
+        ++reacquired_total_;
+        continue;
+      }
+      cv::Point2d a;
+      // Lost since the last frame at least (reprojected then), as for LK:
+      // a row rejected this frame is LOST in this frame's tracks.
+      if (anchor_ready && reprojected_ok_[r] && anchor_->has_plane(int(r)) &&
+          anchor_->has_seed_position(int(r)) &&
+          anchor_->refine(int(r), luma_, e.rotation, e.translation_m, est.camera(), now, &a) ==
+              AnchorResult::Anchored &&
+          cv::norm(a - now) <= options_.agree_px) {
+        // Found on its seed appearance near where the pose puts it.
+        state_[r] = RowState::Own;
+        own_prev_px_[r] = reprojected_px_[r];
+        own_px_[r] = a;
+        reprojected_px_[r] = now;
         ++reacquired_now_;
         ++reacquired_total_;
         continue;
