@@ -26,7 +26,10 @@
 // appearance (TrackAnchor) every anchor_period_frames frames, round robin,
 // and on the next frame whenever its reprojection residual exceeded
 // anchor_residual_px. An Upstream row keeps the correction as an offset to
-// its upstream track (the track itself is upstream's), an Own row is moved.
+// its upstream track (the track itself is upstream's). With the anchoring on,
+// an Own row is followed by the match every frame (from where its last motion
+// takes it) and a Lost row is re-acquired by the match near its reprojection;
+// LK does it for the rows the match refuses.
 //
 // Per frame: begin_frame(luma) (follows the Own rows), position() per row to
 // know what feeds the pose, then end_frame() with the estimator after its
