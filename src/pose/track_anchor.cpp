@@ -140,31 +140,37 @@ AnchorResult TrackAnchor::refine(int row, const cv::Mat &luma, const cv::Matx33d
     for (int cx : {-hb, hb})
       if (!inside(seed_, s.x + a(0, 0) * cx + a(0, 1) * cy, s.y + a(1, 0) * cx + a(1, 1) * cy))
         return AnchorResult::Unseen;
-  for (int y = -hb; y <= hb; ++y)
-    for (int x = -hb; x <= hb; ++x)
-      template_[size_t((y + hb) * wb + x + hb)] =
-          bilinear(seed_, s.x + a(0, 0) * x + a(0, 1) * y, s.y + a(1, 0) * x + a(1, 1) * y);
+  for (int y = -hb; y <= hb; ++y) {
+    // Along a row of the template the seed position moves by A's first column.
+    double sx = s.x - a(0, 0) * hb + a(0, 1) * y, sy = s.y - a(1, 0) * hb + a(1, 1) * y;
+    float *t = &template_[size_t((y + hb) * wb)];
+    for (int x = 0; x < wb; ++x, sx += a(0, 0), sy += a(1, 0)) t[x] = bilinear(seed_, sx, sy);
+  }
   // Gauss-Newton on (dx, dy, brightness offset b): H = Σ J Jᵀ with
   // J = (∂T/∂x, ∂T/∂y, 1), fixed (inverse compositional).
-  cv::Matx33d hess = cv::Matx33d::zeros();
-  for (int y = -h; y <= h; ++y)
+  double hxx = 0, hxy = 0, hyy = 0, hx = 0, hy = 0;
+  for (int y = -h; y <= h; ++y) {
+    float rxx = 0, rxy = 0, ryy = 0, rx = 0, ry = 0;
     for (int x = -h; x <= h; ++x) {
       const size_t k = size_t((y + hb) * wb + x + hb);
       const float gx = 0.5f * (template_[k + 1] - template_[k - 1]);
       const float gy = 0.5f * (template_[k + size_t(wb)] - template_[k - size_t(wb)]);
       gx_[k] = gx, gy_[k] = gy;
-      const cv::Vec3d j(gx, gy, 1.0);
-      hess += j * j.t();
+      rxx += gx * gx, rxy += gx * gy, ryy += gy * gy, rx += gx, ry += gy;
     }
-  // Texture: the smallest eigenvalue of the gradients' 2×2 matrix, per px.
+    hxx += rxx, hxy += rxy, hyy += ryy, hx += rx, hy += ry;
+  }
   const double n_px = double((2 * h + 1) * (2 * h + 1));
-  const double sxx = hess(0, 0) / n_px, sxy = hess(0, 1) / n_px, syy = hess(1, 1) / n_px;
+  const cv::Matx33d hess(hxx, hxy, hx, hxy, hyy, hy, hx, hy, n_px);
+  // Texture: the smallest eigenvalue of the gradients' 2×2 matrix, per px.
+  const double sxx = hxx / n_px, sxy = hxy / n_px, syy = hyy / n_px;
   const double min_eig = 0.5 * (sxx + syy - std::sqrt((sxx - syy) * (sxx - syy) + 4 * sxy * sxy));
   if (!(min_eig > kMinGradient)) return AnchorResult::Flat;
   bool ok = false;
   const cv::Matx33d inv = hess.inv(cv::DECOMP_CHOLESKY);
   cv::Point2d p = guess_px;
   double mean_error = 1e300;
+  const int w = 2 * h + 1;
   for (int it = 0; it < options_.max_iterations; ++it) {
     if (!inside(luma, p.x - h, p.y - h) || !inside(luma, p.x + h, p.y + h))
       return AnchorResult::Unseen;
@@ -173,28 +179,31 @@ AnchorResult TrackAnchor::refine(int row, const cv::Mat &luma, const cv::Matx33d
     const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
     double b0 = 0, b1 = 0, b2 = 0;
     for (int y = -h; y <= h; ++y) {
-      const uchar *r0 = luma.ptr<uchar>(y0 + y) + x0;
+      const uchar *r0 = luma.ptr<uchar>(y0 + y) + x0 - h;
       const uchar *r1 = r0 + luma.step[0];
-      const size_t k0 = size_t((y + hb) * wb + hb);
-      for (int x = -h; x <= h; ++x) {
-        const float i = w00 * r0[x] + w01 * r0[x + 1] + w10 * r1[x] + w11 * r1[x + 1];
-        const size_t k = k0 + size_t(x);
-        const float e = i - template_[k];
-        b0 += gx_[k] * e, b1 += gy_[k] * e, b2 += e;
+      const size_t k0 = size_t((y + hb) * wb + 1);
+      const float *t = &template_[k0], *gx = &gx_[k0], *gy = &gy_[k0];
+      float s0 = 0, s1 = 0, s2 = 0;
+      for (int x = 0; x < w; ++x) {
+        const float e = w00 * r0[x] + w01 * r0[x + 1] + w10 * r1[x] + w11 * r1[x + 1] - t[x];
+        s0 += gx[x] * e, s1 += gy[x] * e, s2 += e;
       }
+      b0 += s0, b1 += s1, b2 += s2;
     }
     const cv::Vec3d step = inv * cv::Vec3d(b0, b1, b2);
     // The error under this offset: Σ|I − T − b| / n, with b from this step.
     if (it + 1 == options_.max_iterations || std::hypot(step[0], step[1]) < kConvergedPx) {
       double sum = 0;
+      const float bias = float(step[2]);
       for (int y = -h; y <= h; ++y) {
-        const uchar *r0 = luma.ptr<uchar>(y0 + y) + x0;
+        const uchar *r0 = luma.ptr<uchar>(y0 + y) + x0 - h;
         const uchar *r1 = r0 + luma.step[0];
-        const size_t k0 = size_t((y + hb) * wb + hb);
-        for (int x = -h; x <= h; ++x) {
-          const float i = w00 * r0[x] + w01 * r0[x + 1] + w10 * r1[x] + w11 * r1[x + 1];
-          sum += std::abs(i - template_[k0 + size_t(x)] - step[2]);
-        }
+        const float *t = &template_[size_t((y + hb) * wb + 1)];
+        float rs = 0;
+        for (int x = 0; x < w; ++x)
+          rs +=
+              std::abs(w00 * r0[x] + w01 * r0[x + 1] + w10 * r1[x] + w11 * r1[x + 1] - t[x] - bias);
+        sum += rs;
       }
       mean_error = sum / n_px;
       ok = std::hypot(step[0], step[1]) < kConvergedPx;
