@@ -369,7 +369,9 @@ void coplanar_rows(const char *label, double edge_m, double distance_m) {
 
 // ~170 points on the cube's faces seen in frame 0, tracked by LK through the
 // rendered 640×480 frames, posed, gated, re-acquired and filtered per frame
-// on one thread: the 6DOF chain's own cost (render excluded, as decode is).
+// on one thread, with posit-pose's defaults (LK window 11, re-anchoring):
+// the 6DOF chain's own cost (render excluded, as decode is). bench-pose-chain
+// measures the elements in a pipeline.
 void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics &camera,
                 const cv::Matx33d &k, int frames) {
   cv::setNumThreads(1);
@@ -395,6 +397,7 @@ void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics 
   o.method = pose::PoseMethod::Iterative;
   pose::PoseEstimator est(model, camera, o);
   pose::TrackReacquirer rq(model.size());
+  rq.enable_anchoring(model);       // posit-pose's default (anchor-period 8)
   pose::PoseVelocityEstimator vel;  // the default: the local fit, no 1€ stage
   std::vector<cv::Mat> gray(static_cast<size_t>(frames));
   for (int f = 0; f < frames; ++f) scene.render_gray(f, gray[size_t(f)]);
@@ -408,7 +411,7 @@ void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics 
     const auto a = std::chrono::steady_clock::now();
     if (f > 0)
       cv::calcOpticalFlowPyrLK(gray[size_t(f) - 1], gray[size_t(f)], p0, p1, st, err,
-                               cv::Size(21, 21), 3);
+                               cv::Size(11, 11), 3);  // featuretrack's default window
     else
       p1 = p0, st.assign(p0.size(), 1);
     rq.begin_frame(gray[size_t(f)]);
@@ -429,7 +432,8 @@ void chain_cost(const synth::SceneRenderer &scene, const pose::CameraIntrinsics 
     reacq += rq.reacquired_this_frame();
   }
   std::printf(
-      "chain (LK + gate + re-acquire + iterative + velocity fit), %zu points, 640×480, one thread: "
+      "chain (LK + gate + re-acquire + anchoring + iterative + velocity fit), %zu points, 640×480, "
+      "one thread: "
       "%.2f ms/frame median, %.2f p95; %d rejected, %d re-acquired over %d frames\n",
       model.size(), us.median() / 1000.0, us.p95() / 1000.0, lost, reacq, frames);
 }

@@ -12,7 +12,8 @@
 // 640×480, 25 fps), blur and noise, a hand's to-and-fro motion, ~170 model
 // points from frame 0 (src/pose/README.md). The chain per frame: LK of the
 // model points (featuretrack's tracker), the outlier gate and re-acquisition,
-// the pose, the velocity and its 1€ filter. Error against the known motion
+// the pose and the velocity (posit-pose's default, the local fit; beside it
+// the two-pose difference it replaced). Error against the known motion
 // per third of the clip (how it grows), tracks rejected and re-acquired, the
 // largest residual of a point that fed the pose.
 //
@@ -25,9 +26,9 @@
 #include <string>
 #include <vector>
 
+#include "features/feature_tracker.h"
 #include "pose/euler.h"
 #include "pose/pose_estimator.h"
-#include "pose/one_euro_filter.h"
 #include "pose/pose_velocity.h"
 #include "pose/track_reacquirer.h"
 #include "report_util.h"
@@ -83,7 +84,7 @@ int run_pose_box(const Options &o) {
 
   Csv csv(o.out_dir + "/pose_box.csv",
           "method,anchor,texture,points,segment,frames,valid,rot_err_median_deg,rot_err_p95_deg,"
-          "trans_err_median_pct,angvel_err_median_pct,angvel_filtered_err_median_pct,"
+          "trans_err_median_pct,angvel_difference_err_median_pct,angvel_err_median_pct,"
           "fed_points_median,rejected,reacquired,max_fed_residual_px,fed_drift_median_px,"
           "fed_drift_p95_px,ms_median");
   // Each method with the re-anchoring on the seed frame (posit-pose's
@@ -102,8 +103,11 @@ int run_pose_box(const Options &o) {
     pose::PoseEstimator est(file.model_points_m, camera, eo);
     pose::TrackReacquirer rq(file.model_points_m.size());
     if (c.anchor) rq.enable_anchoring(file.model_points_m);
-    pose::PoseVelocityEstimator vel;
-    pose::OneEuroFilter3 ang(pose::OneEuroOptions{2.0, 0.1, 1.0});
+    pose::PoseVelocityEstimator vel;  // posit-pose's default: the local fit
+    pose::PoseVelocityOptions difference_options;
+    difference_options.window_frames = 2;
+    pose::PoseVelocityEstimator vel_difference(difference_options);
+    const int win = haptic::TrackerParams().win_size_px;  // featuretrack's default window
     std::vector<cv::Point2f> p0(file.image_points_px.begin(), file.image_points_px.end()), p1;
     std::vector<unsigned char> alive(p0.size(), 1), st;
     std::vector<float> err;
@@ -111,14 +115,14 @@ int run_pose_box(const Options &o) {
     std::vector<cv::Point2d> fed_px(p0.size());
     const int segments = 3;
     for (int seg = 0; seg < segments; ++seg) {
-      std::vector<double> rot, trans, w_raw, w_filt, fed, ms, drift;
+      std::vector<double> rot, trans, w_difference, w_fit, fed, ms, drift;
       int valid = 0, n = 0, rejected = 0, reacquired = 0;
       double max_fed = 0.0;
       for (int f = seg * frames / segments; f < (seg + 1) * frames / segments; ++f, ++n) {
         const auto t0 = Clock::now();
         if (f > 0) {
           cv::calcOpticalFlowPyrLK(gray[size_t(f) - 1], gray[size_t(f)], p0, p1, st, err,
-                                   cv::Size(21, 21), 3);
+                                   cv::Size(win, win), 3);
           for (size_t i = 0; i < p0.size(); ++i) alive[i] = alive[i] && st[i];
           p0 = p1;
         }
@@ -131,11 +135,10 @@ int run_pose_box(const Options &o) {
         }
         const pose::PoseEstimate &e = est.estimate();
         rq.end_frame(est);
-        pose::PoseVelocity v;
-        cv::Vec3d wf;
+        pose::PoseVelocity v, vd;
         if (e.valid()) {
           v = vel.update(e.rotation, e.translation_m, box.pts_ns(f));
-          if (v.valid()) wf = ang.filter(v.angular_rad_s, 1e-9 * double(v.dt_ns));
+          vd = vel_difference.update(e.rotation, e.translation_m, box.pts_ns(f));
         }
         ms.push_back(elapsed_ms(t0, Clock::now()));
         rejected += rq.lost_this_frame();
@@ -156,11 +159,11 @@ int run_pose_box(const Options &o) {
           drift.push_back(cv::norm(fed_px[i] - truth_px));
         }
         max_fed = std::max(max_fed, e.max_residual_px);
-        if (v.valid() && cv::norm(t.angular_velocity_rad_s) > 0.05) {
-          w_raw.push_back(100.0 * cv::norm(v.angular_rad_s - t.angular_velocity_rad_s) /
+        if (v.valid() && vd.valid() && cv::norm(t.angular_velocity_rad_s) > 0.05) {
+          w_difference.push_back(100.0 * cv::norm(vd.angular_rad_s - t.angular_velocity_rad_s) /
+                                 cv::norm(t.angular_velocity_rad_s));
+          w_fit.push_back(100.0 * cv::norm(v.angular_rad_s - t.angular_velocity_rad_s) /
                           cv::norm(t.angular_velocity_rad_s));
-          w_filt.push_back(100.0 * cv::norm(wf - t.angular_velocity_rad_s) /
-                           cv::norm(t.angular_velocity_rad_s));
         }
       }
       char segment[32];
@@ -171,9 +174,9 @@ int run_pose_box(const Options &o) {
           "%s,%s,%s,%zu,%s,%d,%d,%.3f,%.3f,%.3f,%.1f,%.1f,%.0f,%d,%d,%.2f,%.2f,%.2f,%.3f\n",
           pose::pose_method_name(m), c.anchor ? "on" : "off", source.c_str(),
           file.model_points_m.size(), segment, n, valid, quantile(rot, 0.5), quantile(rot, 0.95),
-          quantile(trans, 0.5), quantile(w_raw, 0.5), quantile(w_filt, 0.5), quantile(fed, 0.5),
-          rejected, reacquired, max_fed, quantile(drift, 0.5), quantile(drift, 0.95),
-          quantile(ms, 0.5));
+          quantile(trans, 0.5), quantile(w_difference, 0.5), quantile(w_fit, 0.5),
+          quantile(fed, 0.5), rejected, reacquired, max_fed, quantile(drift, 0.5),
+          quantile(drift, 0.95), quantile(ms, 0.5));
     }
   }
   return 0;

@@ -383,10 +383,10 @@ dense_p95=$(awk -F, 'NR > 1 && $2 != "lk" && $21 == 1 {print $3}' "$out/motion_c
   echo
   echo "Real texture (pose_box.csv, src/pose/README.md): a box textured with photographs, webcam camera,"
   echo "blur and noise, model points of frame 0 tracked by LK through the outlier gate, re-acquisition and re-anchoring (anchor);"
-  echo "error per third of the clip, ang. vel. after the 1€ filter, drift = fed point − true projection."
+  echo "error per third of the clip, ang. vel. as posit-pose gives it (the local fit) and as the two-pose difference, drift = fed point − true projection."
   echo
-  csv_md "$out/pose_box.csv" "" "method anchor texture points segment valid rot_err_median_deg rot_err_p95_deg angvel_filtered_err_median_pct rejected reacquired max_fed_residual_px fed_drift_median_px ms_median" \
-    "method|anchor|texture|points|segment|valid|rot. ° median|p95|ang. vel. 1€ % median|rejected|re-acquired|max fed residual px|drift px median|ms/frame"
+  csv_md "$out/pose_box.csv" "" "method anchor texture points segment valid rot_err_median_deg rot_err_p95_deg angvel_err_median_pct angvel_difference_err_median_pct rejected reacquired max_fed_residual_px fed_drift_median_px ms_median" \
+    "method|anchor|texture|points|segment|valid|rot. ° median|p95|ang. vel. % median|difference % median|rejected|re-acquired|max fed residual px|drift px median|ms/frame"
   echo
   echo "## 3. The chain"
   echo

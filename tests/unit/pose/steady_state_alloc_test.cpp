@@ -2,7 +2,9 @@
 // POSIT, Euler angles and velocity reuse their buffers frame after frame.
 // malloc and friends are interposed for the whole process (glibc exports the
 // originals as __libc_*), so allocations inside OpenCV count as well. The
-// cv::solvePnP methods allocate inside OpenCV; their counts are printed only.
+// The iterative method from the last frame's pose is our own
+// Levenberg-Marquardt (pnp_refine.h) and allocates nothing either; EPnP and
+// SQPnP allocate inside cv::solvePnP: their counts are printed only.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -61,8 +63,15 @@ TEST(SteadyState, PositPathAllocatesNothing) {
   }
 }
 
+TEST(SteadyState, IterativePathAllocatesNothing) {
+  int valid = 0;
+  EXPECT_EQ(
+      allocations_per_run(PoseMethod::Iterative, AngularVelocityMode::RelativeRotation, &valid), 0);
+  EXPECT_EQ(valid, 40);
+}
+
 TEST(SteadyState, OpenCvMethodsForTheRecord) {
-  for (const PoseMethod m : {PoseMethod::Epnp, PoseMethod::Sqpnp, PoseMethod::Iterative}) {
+  for (const PoseMethod m : {PoseMethod::Epnp, PoseMethod::Sqpnp}) {
     int valid = 0;
     const long n = allocations_per_run(m, AngularVelocityMode::RelativeRotation, &valid);
     std::printf("%-9s %.1f heap allocations per frame (inside cv::solvePnP)\n", pose_method_name(m),
