@@ -17,10 +17,10 @@ haptic_pose = static_library('hapticpose',
   include_directories : core_inc,
   # nlohmann/json and libyaml read the model file (model_file.cpp); they
   # stay inside this library, its users see only OpenCV types.
-  dependencies : [opencv_dep, haptic_geometry_dep, nlohmann_json_dep, yaml_dep],
+  dependencies : [opencv_dep, haptic_geometry_dep, haptic_features_dep, nlohmann_json_dep, yaml_dep],
   pic : true)
 
 haptic_pose_dep = declare_dependency(
   link_with : haptic_pose,
   include_directories : core_inc,
-  dependencies : [opencv_dep, haptic_geometry_dep])
+  dependencies : [opencv_dep, haptic_geometry_dep, haptic_features_dep])

@@ -55,21 +55,19 @@ void TrackReacquirer::reset() {
   anchored_now_ = anchor_refused_now_ = 0;
 }
 
-// One pyramid per frame for both LK calls (cv::buildOpticalFlowPyramid, the
-// window and levels LK uses), and the previous frame's, kept from the last
-// frame or built from its luma. With their derivatives: LK then reads the
-// previous frame's gradients from it instead of computing them over every
-// level of the whole frame in each call; a frame's pyramid is the next
-// frame's previous one, so each frame's gradients are computed once.
+// One pyramid per frame for both LK calls (the window and levels LK uses),
+// and the previous frame's, kept from the last frame or built from its luma.
+// Their derivatives are written only where LK tracks from, before each call
+// (LkPyramid, src/features/lk_pyramid.h: each block once per frame), not
+// over every level of the whole frame; a frame's pyramid is the next
+// frame's previous one.
 void TrackReacquirer::build_pyramid() {
-  const cv::Size win(options_.window_px, options_.window_px);
   if (!have_pyramid_) {
-    cv::buildOpticalFlowPyramid(luma_, pyramid_, win, options_.pyramid_levels, true);
+    pyramid_.build(luma_, options_.window_px, options_.pyramid_levels);
     have_pyramid_ = true;
   }
   if (!have_previous_pyramid_) {
-    cv::buildOpticalFlowPyramid(previous_luma_, previous_pyramid_, win, options_.pyramid_levels,
-                                true);
+    previous_pyramid_.build(previous_luma_, options_.window_px, options_.pyramid_levels);
     have_previous_pyramid_ = true;
   }
 }
@@ -154,8 +152,9 @@ void TrackReacquirer::begin_frame(const cv::Mat &luma) {
   if (from_.empty()) return;
   to_ = from_;
   build_pyramid();
-  cv::calcOpticalFlowPyrLK(previous_pyramid_, pyramid_, from_, to_, lk_status_, lk_error_,
-                           cv::Size(options_.window_px, options_.window_px),
+  previous_pyramid_.add_derivatives(from_);
+  cv::calcOpticalFlowPyrLK(previous_pyramid_.with_derivatives(), pyramid_.images(), from_, to_,
+                           lk_status_, lk_error_, cv::Size(options_.window_px, options_.window_px),
                            options_.pyramid_levels);
   for (size_t i = 0; i < from_rows_.size(); ++i) {
     const size_t r = size_t(from_rows_[i]);
@@ -286,9 +285,10 @@ void TrackReacquirer::end_frame(const PoseEstimator &est) {
     }
     if (!from_.empty()) {
       build_pyramid();
+      previous_pyramid_.add_derivatives(from_);
       cv::calcOpticalFlowPyrLK(
-          previous_pyramid_, pyramid_, from_, to_, lk_status_, lk_error_,
-          cv::Size(options_.window_px, options_.window_px), options_.pyramid_levels,
+          previous_pyramid_.with_derivatives(), pyramid_.images(), from_, to_, lk_status_,
+          lk_error_, cv::Size(options_.window_px, options_.window_px), options_.pyramid_levels,
           cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
           cv::OPTFLOW_USE_INITIAL_FLOW);
       for (size_t i = 0; i < from_rows_.size(); ++i) {

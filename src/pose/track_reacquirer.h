@@ -46,6 +46,7 @@
 
 #include <memory>
 
+#include "features/lk_pyramid.h"
 #include "pose/pose_estimator.h"
 #include "pose/track_anchor.h"
 
@@ -136,7 +137,8 @@ class TrackReacquirer {
   bool have_previous_luma_ = false;
   cv::Size
       previous_size_;  // of the previous frame (previous_luma_ is not copied when its pyramid is kept)
-  std::vector<cv::Mat> pyramid_, previous_pyramid_;
+  // Derivatives only where LK tracks from (src/features/lk_pyramid.h).
+  LkPyramid pyramid_, previous_pyramid_;
   bool have_pyramid_ = false, have_previous_pyramid_ = false;
   // LK buffers, reused.
   std::vector<cv::Point2f> from_, to_;
