@@ -16,6 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "hapticgen_main.h"
+#include "truth_csv.h"
+
 namespace {
 
 std::string g_hapticgen;
@@ -256,33 +259,15 @@ TEST(Pipeline6Dof, CubeForceAndTorqueFollowTheTruePose) {
 // The columns `names` of a hapticgen truth CSV, one vector per row.
 std::vector<std::vector<double>> read_truth_columns(const std::string &path,
                                                     const std::vector<std::string> &names) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string h; std::getline(hs, h, ',');) header.push_back(h);
-  std::vector<size_t> idx;
-  for (const std::string &n : names) {
-    const auto it = std::find(header.begin(), header.end(), n);
-    EXPECT_NE(it, header.end()) << n;
-    idx.push_back(it == header.end() ? 0 : static_cast<size_t>(it - header.begin()));
-  }
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::atof(c.c_str()));
-    std::vector<double> r;
-    for (size_t i : idx) r.push_back(i < v.size() ? v[i] : NAN);
-    rows.push_back(r);
-  }
+  std::vector<std::string> missing;
+  auto rows = haptic_test::read_truth_columns(path, names, &missing);
+  for (const std::string &n : missing) ADD_FAILURE() << path << " has no column " << n;
   return rows;
 }
 
 // hapticgen --scene box: a box textured like a real object, swaying like a
 // hand-held one, its model file taken from frame 0 as a user makes one. The
-// 6DOF chain with posit-pose's defaults (outlier gate, 1€ filter) turns
+// 6DOF chain with posit-pose's defaults (outlier gate, re-anchoring, the velocity fit) turns
 // it: the torque's direction follows the true angular velocity (camera
 // (x, y, z) → device (x, −y, −z)) frame by frame.
 TEST(Pipeline6Dof, TexturedBoxTorqueFollowsTheTrueRotation) {
@@ -314,18 +299,5 @@ TEST(Pipeline6Dof, TexturedBoxTorqueFollowsTheTrueRotation) {
 }
 
 int main(int argc, char **argv) {
-  gst_init(&argc, &argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s HAPTICGEN\n", argv[0]);
-    return 2;
-  }
-  g_hapticgen = argv[1];
-  char tmpl[] = "/tmp/haptic-integration-XXXXXX";
-  g_dir = g_mkdtemp(tmpl);
-  const int rc = RUN_ALL_TESTS();
-  const std::string cleanup = "rm -rf " + g_dir;
-  if (std::system(cleanup.c_str()) != 0)
-    std::fprintf(stderr, "could not remove %s\n", g_dir.c_str());
-  return rc;
+  return haptic_test::hapticgen_test_main(argc, argv, "integration", &g_hapticgen, &g_dir);
 }

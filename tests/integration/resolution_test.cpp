@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "hapticgen_main.h"
+
 namespace {
 
 std::string g_hapticgen;
@@ -115,18 +117,5 @@ TEST(Resolution, VideoscaleOnEitherSideOfTheTrackerKeepsTheFeel) {
 }
 
 int main(int argc, char **argv) {
-  gst_init(&argc, &argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s HAPTICGEN\n", argv[0]);
-    return 2;
-  }
-  g_hapticgen = argv[1];
-  char tmpl[] = "/tmp/haptic-resolution-XXXXXX";
-  g_dir = g_mkdtemp(tmpl);
-  const int rc = RUN_ALL_TESTS();
-  const std::string cleanup = "rm -rf " + g_dir;
-  if (std::system(cleanup.c_str()) != 0)
-    std::fprintf(stderr, "could not remove %s\n", g_dir.c_str());
-  return rc;
+  return haptic_test::hapticgen_test_main(argc, argv, "resolution", &g_hapticgen, &g_dir);
 }

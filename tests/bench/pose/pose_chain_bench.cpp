@@ -40,6 +40,7 @@
 #include <opencv2/core.hpp>
 
 #include "../pipeline_run.h"
+#include "truth_csv.h"
 
 extern "C" {
 void *__libc_malloc(size_t);
@@ -162,24 +163,12 @@ std::string photographs() {
 
 // hapticgen's truth: the rotation per frame (rx_rad..rz_rad, a rotation vector).
 std::vector<cv::Matx33d> truth_rotations(const std::string &csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
-  const auto col = [&](const char *n) {
-    return size_t(std::find(names.begin(), names.end(), n) - names.begin());
-  };
-  const size_t rx = col("rx_rad");
   std::vector<cv::Matx33d> out;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::stringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) v.push_back(std::atof(c.c_str()));
-    if (v.size() < rx + 3) break;
+  for (const std::vector<double> &v :
+       haptic_test::read_truth_columns(csv, {"rx_rad", "ry_rad", "rz_rad"}, nullptr)) {
+    if (!std::isfinite(v[0] + v[1] + v[2])) break;
     cv::Matx33d r;
-    cv::Rodrigues(cv::Vec3d(v[rx], v[rx + 1], v[rx + 2]), r);
+    cv::Rodrigues(cv::Vec3d(v[0], v[1], v[2]), r);
     out.push_back(r);
   }
   return out;
