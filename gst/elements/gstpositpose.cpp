@@ -83,7 +83,6 @@
 #include <gst/haptic/hapticwarn-private.h>
 #include "motion/frame_clock.h"
 #include "pose/euler.h"
-#include "pose/one_euro_filter.h"
 #include "pose/pose_estimator.h"
 #include "pose/pose_velocity.h"
 #include "pose/track_reacquirer.h"
@@ -114,29 +113,19 @@ enum {
   PROP_ANCHOR_PERIOD,
 };
 
-// 0 and 0: no 1€ stage by default, the local fit alone meets the targets
-// (src/pose/README.md, "Velocity you can feel").
-constexpr double kLinearMinCutoffHz = 0.0, kLinearBeta = 0.0;    // Hz, Hz·s²/m
-constexpr double kAngularMinCutoffHz = 0.0, kAngularBeta = 0.0;  // Hz, Hz·s²/rad
-
 // The properties, with their defaults: the estimator's and the velocity's
 // from src/pose; the camera overrides (0 or negative: the model file's, else
 // the defaults of pose/camera.h) are the element's own.
 struct PositPoseSettings {
   pose::PoseEstimatorOptions estimator;
-  pose::AngularVelocityMode angular = pose::PoseVelocityOptions().angular;
-  int velocity_window = pose::PoseVelocityOptions().window_frames;  // poses fitted
-  double velocity_lag_frames = pose::PoseVelocityOptions().lag_frames;
+  // Angular mode, the fit (window, lag) and the 1€ stage (off by default).
+  pose::PoseVelocityOptions velocity;
   double focal_length_px = 0.0;
   double principal_point_x_px = -1.0, principal_point_y_px = -1.0;
   bool reacquire = true;
   // Re-anchoring on the seed frame (src/pose/README.md, "Anchoring"): each
   // fed point every this many frames (0: off).
   int anchor_period_frames = pose::ReacquireOptions().anchor_period_frames;
-  // The 1€ filters on the velocity (src/pose/one_euro_filter.h); defaults
-  // measured on the generated cube, src/pose/README.md "Velocity you can feel".
-  pose::OneEuroOptions linear_filter{kLinearMinCutoffHz, kLinearBeta, 1.0};
-  pose::OneEuroOptions angular_filter{kAngularMinCutoffHz, kAngularBeta, 1.0};
 };
 
 struct PositPoseState {
@@ -145,7 +134,6 @@ struct PositPoseState {
   std::unique_ptr<pose::PoseEstimator> estimator;  // made at caps, with the camera
   pose::PoseVelocityEstimator velocity;
   std::unique_ptr<pose::TrackReacquirer> reacquirer;  // made at start, one row per model point
-  pose::OneEuroFilter3 linear_filter, angular_filter;
   GstVideoInfo info;  // the caps, to find the luma plane for re-acquisition
   bool info_ok = false;
   cv::Mat kept_luma;                  // luma of formats without a luma plane, reused
@@ -256,8 +244,6 @@ static void reset_state(GstPositPose *self, const char *why) {
   PositPoseState *st = self->state;
   if (st->estimator) st->estimator->reset();
   if (st->reacquirer) st->reacquirer->reset();
-  st->linear_filter.reset();
-  st->angular_filter.reset();
   st->velocity.reset();
   st->clock.reset();
 }
@@ -279,9 +265,9 @@ static void gst_posit_pose_set_property(GObject *object, guint prop_id, const GV
       s.estimator.refine = g_value_get_boolean(value);
       break;
     case PROP_ANGULAR_VELOCITY:
-      s.angular = g_value_get_enum(value) == GST_POSIT_POSE_ANGULAR_EULER
-                      ? pose::AngularVelocityMode::EulerDifference
-                      : pose::AngularVelocityMode::RelativeRotation;
+      s.velocity.angular = g_value_get_enum(value) == GST_POSIT_POSE_ANGULAR_EULER
+                               ? pose::AngularVelocityMode::EulerDifference
+                               : pose::AngularVelocityMode::RelativeRotation;
       break;
     case PROP_FOCAL_LENGTH:
       s.focal_length_px = g_value_get_double(value);
@@ -299,22 +285,22 @@ static void gst_posit_pose_set_property(GObject *object, guint prop_id, const GV
       s.reacquire = g_value_get_boolean(value);
       break;
     case PROP_LINEAR_MIN_CUTOFF:
-      s.linear_filter.min_cutoff_hz = g_value_get_double(value);
+      s.velocity.linear_filter.min_cutoff_hz = g_value_get_double(value);
       break;
     case PROP_LINEAR_BETA:
-      s.linear_filter.beta = g_value_get_double(value);
+      s.velocity.linear_filter.beta = g_value_get_double(value);
       break;
     case PROP_ANGULAR_MIN_CUTOFF:
-      s.angular_filter.min_cutoff_hz = g_value_get_double(value);
+      s.velocity.angular_filter.min_cutoff_hz = g_value_get_double(value);
       break;
     case PROP_ANGULAR_BETA:
-      s.angular_filter.beta = g_value_get_double(value);
+      s.velocity.angular_filter.beta = g_value_get_double(value);
       break;
     case PROP_VELOCITY_WINDOW:
-      s.velocity_window = g_value_get_int(value);
+      s.velocity.window_frames = g_value_get_int(value);
       break;
     case PROP_VELOCITY_LAG:
-      s.velocity_lag_frames = g_value_get_double(value);
+      s.velocity.lag_frames = g_value_get_double(value);
       break;
     case PROP_ANCHOR_PERIOD:
       s.anchor_period_frames = g_value_get_int(value);
@@ -342,7 +328,7 @@ static void gst_posit_pose_get_property(GObject *object, guint prop_id, GValue *
       g_value_set_boolean(value, s.estimator.refine);
       break;
     case PROP_ANGULAR_VELOCITY:
-      g_value_set_enum(value, s.angular == pose::AngularVelocityMode::EulerDifference
+      g_value_set_enum(value, s.velocity.angular == pose::AngularVelocityMode::EulerDifference
                                   ? GST_POSIT_POSE_ANGULAR_EULER
                                   : GST_POSIT_POSE_ANGULAR_RELATIVE);
       break;
@@ -362,22 +348,22 @@ static void gst_posit_pose_get_property(GObject *object, guint prop_id, GValue *
       g_value_set_boolean(value, s.reacquire);
       break;
     case PROP_LINEAR_MIN_CUTOFF:
-      g_value_set_double(value, s.linear_filter.min_cutoff_hz);
+      g_value_set_double(value, s.velocity.linear_filter.min_cutoff_hz);
       break;
     case PROP_LINEAR_BETA:
-      g_value_set_double(value, s.linear_filter.beta);
+      g_value_set_double(value, s.velocity.linear_filter.beta);
       break;
     case PROP_ANGULAR_MIN_CUTOFF:
-      g_value_set_double(value, s.angular_filter.min_cutoff_hz);
+      g_value_set_double(value, s.velocity.angular_filter.min_cutoff_hz);
       break;
     case PROP_ANGULAR_BETA:
-      g_value_set_double(value, s.angular_filter.beta);
+      g_value_set_double(value, s.velocity.angular_filter.beta);
       break;
     case PROP_VELOCITY_WINDOW:
-      g_value_set_int(value, s.velocity_window);
+      g_value_set_int(value, s.velocity.window_frames);
       break;
     case PROP_VELOCITY_LAG:
-      g_value_set_double(value, s.velocity_lag_frames);
+      g_value_set_double(value, s.velocity.lag_frames);
       break;
     case PROP_ANCHOR_PERIOD:
       g_value_set_int(value, s.anchor_period_frames);
@@ -617,11 +603,7 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
 
   pose::PoseEstimator &est = *st->estimator;
   est.set_options(settings.estimator);
-  pose::PoseVelocityOptions velocity_options = st->velocity.options();
-  velocity_options.angular = settings.angular;
-  velocity_options.window_frames = settings.velocity_window;
-  velocity_options.lag_frames = settings.velocity_lag_frames;
-  st->velocity.set_options(velocity_options);
+  st->velocity.set_options(settings.velocity);
   // The frame's luma, read only, for following re-acquired points.
   GstVideoFrame frame;
   const bool mapped = settings.reacquire && st->info_ok &&
@@ -662,17 +644,6 @@ static GstFlowReturn gst_posit_pose_transform_ip(GstBaseTransform *trans, GstBuf
     if (time_ok) {
       velocity = st->velocity.update(e.rotation, e.translation_m, st->clock.elapsed_ns());
       st->no_time.arm();
-      if (velocity.valid()) {
-        // The 1€ filter (one_euro_filter.h): smooth when slow, little lag when fast.
-        st->linear_filter.set_options(settings.linear_filter);
-        st->angular_filter.set_options(settings.angular_filter);
-        const double te_s = 1e-9 * static_cast<double>(velocity.dt_ns);
-        velocity.linear_m_s = st->linear_filter.filter(velocity.linear_m_s, te_s);
-        velocity.angular_rad_s = st->angular_filter.filter(velocity.angular_rad_s, te_s);
-      } else if (velocity.status != pose::VelocityStatus::ZeroInterval) {
-        st->linear_filter.reset();  // a restart: the old velocity says nothing now
-        st->angular_filter.reset();
-      }
     } else {
       GST_HAPTIC_WARN_ONCE(st->no_time, self, STREAM, FAILED,
                            ("The video has no time stamps: no velocity can be measured."),
@@ -871,7 +842,7 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
       g_param_spec_enum("angular-velocity", "Angular velocity",
                         "How the angular velocity is found from two poses",
                         gst_posit_pose_angular_velocity_get_type(),
-                        defaults.angular == pose::AngularVelocityMode::EulerDifference
+                        defaults.velocity.angular == pose::AngularVelocityMode::EulerDifference
                             ? GST_POSIT_POSE_ANGULAR_EULER
                             : GST_POSIT_POSE_ANGULAR_RELATIVE,
                         playing));
@@ -912,38 +883,38 @@ static void gst_posit_pose_class_init(GstPositPoseClass *klass) {
       g_param_spec_double("linear-min-cutoff", "Linear min cut-off",
                           "1€ filter on the linear velocity: cut-off at rest (Hz); lower "
                           "smooths more and lags more; 0 with linear-beta 0: no filter",
-                          0.0, 1000.0, defaults.linear_filter.min_cutoff_hz, playing));
+                          0.0, 1000.0, defaults.velocity.linear_filter.min_cutoff_hz, playing));
   g_object_class_install_property(
       gobject_class, PROP_LINEAR_BETA,
       g_param_spec_double("linear-beta", "Linear beta",
                           "1€ filter on the linear velocity: cut-off rise per m/s² (Hz·s²/m)", 0.0,
-                          1e6, defaults.linear_filter.beta, playing));
+                          1e6, defaults.velocity.linear_filter.beta, playing));
   g_object_class_install_property(
       gobject_class, PROP_ANGULAR_MIN_CUTOFF,
       g_param_spec_double("angular-min-cutoff", "Angular min cut-off",
                           "1€ filter on the angular velocity: cut-off at rest (Hz); 0 with "
                           "angular-beta 0: no filter",
-                          0.0, 1000.0, defaults.angular_filter.min_cutoff_hz, playing));
+                          0.0, 1000.0, defaults.velocity.angular_filter.min_cutoff_hz, playing));
   g_object_class_install_property(
       gobject_class, PROP_ANGULAR_BETA,
       g_param_spec_double("angular-beta", "Angular beta",
                           "1€ filter on the angular velocity: cut-off rise per rad/s² "
                           "(Hz·s²/rad)",
-                          0.0, 1e6, defaults.angular_filter.beta, playing));
+                          0.0, 1e6, defaults.velocity.angular_filter.beta, playing));
   g_object_class_install_property(
       gobject_class, PROP_VELOCITY_WINDOW,
       g_param_spec_int("velocity-window", "Velocity window",
                        "Poses the linear and angular velocity are fitted over (a quadratic in "
                        "time, its slope read velocity-lag frames back); more: less noise; "
                        "2: the difference of the last two poses",
-                       2, pose::kMaxVelocityWindow, defaults.velocity_window, playing));
+                       2, pose::kMaxVelocityWindow, defaults.velocity.window_frames, playing));
   g_object_class_install_property(
       gobject_class, PROP_VELOCITY_LAG,
       g_param_spec_double("velocity-lag", "Velocity lag",
                           "Where on the fit the velocity is read, in frames before the newest "
                           "pose (at most (velocity-window − 1)/2, the window's centre: a line); "
                           "more: less noise, more delay",
-                          0.0, 0.5 * (pose::kMaxVelocityWindow - 1), defaults.velocity_lag_frames,
+                          0.0, 0.5 * (pose::kMaxVelocityWindow - 1), defaults.velocity.lag_frames,
                           playing));
   g_object_class_install_property(
       gobject_class, PROP_ANCHOR_PERIOD,

@@ -33,6 +33,8 @@ void PoseVelocityEstimator::reset() {
   euler_rad_ = cv::Vec3d(0, 0, 0);
   time_ns_ = 0;
   velocity_ = PoseVelocity();
+  linear_filter_.reset();
+  angular_filter_.reset();
 }
 
 void PoseVelocityEstimator::store(const cv::Matx33d &r, const cv::Vec3d &t, int64_t time_ns,
@@ -121,6 +123,23 @@ void PoseVelocityEstimator::fit(int n, const cv::Vec3d &relative_newest, PoseVel
 
 const PoseVelocity &PoseVelocityEstimator::update(const cv::Matx33d &r, const cv::Vec3d &t,
                                                   int64_t time_ns) {
+  PoseVelocity &v = measure(r, t, time_ns);
+  if (v.valid()) {
+    // The 1€ filter (one_euro_filter.h): smooth when slow, little lag when fast.
+    linear_filter_.set_options(options_.linear_filter);
+    angular_filter_.set_options(options_.angular_filter);
+    const double te_s = 1e-9 * double(v.dt_ns);
+    v.linear_m_s = linear_filter_.filter(v.linear_m_s, te_s);
+    v.angular_rad_s = angular_filter_.filter(v.angular_rad_s, te_s);
+  } else if (v.status != VelocityStatus::ZeroInterval) {
+    linear_filter_.reset();  // a restart: the old velocity says nothing now
+    angular_filter_.reset();
+  }
+  return v;
+}
+
+PoseVelocity &PoseVelocityEstimator::measure(const cv::Matx33d &r, const cv::Vec3d &t,
+                                             int64_t time_ns) {
   PoseVelocity &v = velocity_;
   v = PoseVelocity();
   if (!have_previous_) {

@@ -28,6 +28,8 @@
 // ω that varies the estimate is ω(t − lag); the noise is that of the
 // difference times the factor derived in the README (0.22 for N = 10, lag 1.5).
 //
+// Then the optional 1€ stage (options' linear_filter, angular_filter).
+//
 // Δt comes from the caller's time stamps (ns). The state that outlives a
 // frame, the last poses, lives here; reset() forgets it.
 #pragma once
@@ -35,6 +37,8 @@
 #include <cstdint>
 
 #include <opencv2/core.hpp>
+
+#include "pose/one_euro_filter.h"
 
 namespace haptic::pose {
 
@@ -59,6 +63,11 @@ struct PoseVelocityOptions {
   // before the newest pose (0..(N − 1)/2; the centre gives a line).
   int window_frames = 10;
   double lag_frames = 1.5;
+  // Then optionally a 1€ filter on each (one_euro_filter.h); a min cut-off of
+  // 0 passes the velocity through, the default: the fit alone meets the
+  // targets (README "Velocity you can feel"). Reset at every restart.
+  OneEuroOptions linear_filter{0.0, 0.0, 1.0};   // Hz, Hz·s²/m
+  OneEuroOptions angular_filter{0.0, 0.0, 1.0};  // Hz, Hz·s²/rad
 };
 constexpr int kMaxVelocityWindow = 32;
 
@@ -105,6 +114,9 @@ class PoseVelocityEstimator {
     return history_[size_t((head_ + kMaxVelocityWindow - age) % kMaxVelocityWindow)];
   }
   void fit(int n, const cv::Vec3d &relative_newest, PoseVelocity *v) const;
+  // The velocity before the 1€ stage (the difference or the fit).
+  PoseVelocity &measure(const cv::Matx33d &rotation, const cv::Vec3d &translation_m,
+                        int64_t time_ns);
 
   PoseVelocityOptions options_;
   bool have_previous_ = false;
@@ -116,6 +128,7 @@ class PoseVelocityEstimator {
   Sample history_[kMaxVelocityWindow];
   int head_ = 0, n_history_ = 0;
   PoseVelocity velocity_;
+  OneEuroFilter3 linear_filter_, angular_filter_;
 };
 
 }  // namespace haptic::pose

@@ -392,3 +392,47 @@ TEST(PoseVelocityFit, RestartsAfterAGapAndEulerModeFitsToo) {
   EXPECT_LT(cv::norm(eul.last().angular_rad_s - rel.last().angular_rad_s),
             2e-3 * cv::norm(rel.last().angular_rad_s));
 }
+
+// The optional 1€ stage (options' linear_filter, angular_filter): off by
+// default (the velocity passes through), on it smooths the difference's
+// noise, and it starts anew after a restart (the first velocity after a gap
+// is the measured one, not pulled toward the old).
+TEST(PoseVelocityFilter, OffByDefaultSmoothsWhenOnAndRestartsAfterAGap) {
+  PoseVelocityOptions raw = window(2, 0), filtered = raw;
+  filtered.angular_filter = OneEuroOptions{1.0, 0.0, 1.0};
+  filtered.linear_filter = OneEuroOptions{1.0, 0.0, 1.0};
+  const PoseVelocityOptions defaults;
+  EXPECT_EQ(defaults.angular_filter.min_cutoff_hz, 0.0);
+  EXPECT_EQ(defaults.linear_filter.min_cutoff_hz, 0.0);
+  PoseVelocityEstimator a(raw), b(filtered);
+  std::mt19937 gen(5);
+  std::normal_distribution<double> noise(0.0, 2e-3);
+  const cv::Vec3d w_true(0.0, 0.3, 0.0);  // rad/s
+  double err_a = 0, err_b = 0;
+  int n = 0;
+  int64_t t = 0;
+  for (int f = 0; f < 120; ++f, t += kFrameNs) {
+    const cv::Vec3d rvec =
+        w_true * (1e-9 * double(t)) + cv::Vec3d(noise(gen), noise(gen), noise(gen));
+    const PoseVelocity va = a.update(active(rvec), cv::Vec3d(0, 0, 0.5), t);
+    const PoseVelocity vb = b.update(active(rvec), cv::Vec3d(0, 0, 0.5), t);
+    if (f < 30 || !va.valid()) continue;  // past the filter's settling
+    err_a += cv::norm(va.angular_rad_s - w_true);
+    err_b += cv::norm(vb.angular_rad_s - w_true);
+    ++n;
+  }
+  ASSERT_GT(n, 80);
+  EXPECT_LT(err_b, 0.5 * err_a) << "the 1 Hz stage did not smooth";
+  // A gap: both restart; the first velocity after it is the same measurement.
+  t += 10 * PoseVelocityOptions().max_gap_ns;
+  for (int f = 0; f < 2; ++f, t += kFrameNs) {
+    const cv::Vec3d rvec(0.0, 2.0 + 0.05 * f, 0.0);
+    const PoseVelocity va = a.update(active(rvec), cv::Vec3d(0, 0, 0.5), t);
+    const PoseVelocity vb = b.update(active(rvec), cv::Vec3d(0, 0, 0.5), t);
+    EXPECT_EQ(va.status, vb.status);
+    if (f == 1) {
+      ASSERT_TRUE(vb.valid());
+      EXPECT_NEAR(cv::norm(vb.angular_rad_s - va.angular_rad_s), 0.0, 1e-12);
+    }
+  }
+}
